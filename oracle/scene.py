@@ -1,0 +1,592 @@
+"""The scene: every piece of GL state that fixed-function lighting reads, as frozen plain data.
+
+A Scene knows no GL enum and no GL call. It carries GL's defaults (GL 2.1, table 2.10), so that a scene
+states only what differs from them, and it has two separate sets of rules:
+
+* ``structure_problems``: what the scene format itself rejects (wrong shapes, unknown names, non-finite
+  numbers, arrays of different lengths). These are checked when a Scene is built or read, always.
+* ``gl_range_problems``: what GL rejects with GL_INVALID_VALUE / GL_INVALID_ENUM (shininess outside
+  [0, 128], a cutoff of 95, a negative attenuation, light index >= GL_MAX_LIGHTS). A Scene may break these
+  on purpose (the conformance suite must send such state to GL to test its errors); the JSON reader and the
+  oracle refuse them unless asked not to.
+
+The JSON form uses GL's names in lower case without ``GL_`` and omits every value equal to its default.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, fields, replace
+from typing import Any
+
+import numpy as np
+
+FORMAT_VERSION = 1
+MAX_LIGHTS = 8  # GL 2.1 guarantees at least 8; Mesa exposes exactly 8
+
+Color = tuple[float, float, float, float]
+Vec3 = tuple[float, float, float]
+Vec4 = tuple[float, float, float, float]
+Matrix = tuple[float, ...]  # 16 numbers, column-major as glLoadMatrixf takes them
+
+IDENTITY: Matrix = (1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+BLACK: Color = (0.0, 0.0, 0.0, 1.0)
+WHITE: Color = (1.0, 1.0, 1.0, 1.0)
+
+COLOR_CONTROLS = ("single", "separate_specular")
+COLOR_MATERIAL_FACES = ("front", "back", "front_and_back")
+COLOR_MATERIAL_MODES = ("emission", "ambient", "diffuse", "specular", "ambient_and_diffuse")
+SHADE_MODELS = ("smooth", "flat")
+FRONT_FACES = ("ccw", "cw")
+# primitive -> (minimum vertex count, vertices must be a multiple of this)
+PRIMITIVES: dict[str, tuple[int, int]] = {
+    "points": (1, 1),
+    "lines": (2, 2),
+    "line_strip": (2, 1),
+    "line_loop": (2, 1),
+    "triangles": (3, 3),
+    "triangle_strip": (3, 1),
+    "triangle_fan": (3, 1),
+    "quads": (4, 4),
+    "quad_strip": (4, 2),
+    "polygon": (3, 1),
+}
+# GL's spelling of values that the format writes shorter; accepted on reading.
+_ALIASES = {"single_color": "single", "separate_specular_color": "separate_specular"}
+
+SHININESS_RANGE = (0.0, 128.0)
+SPOT_EXPONENT_RANGE = (0.0, 128.0)
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One thing wrong with a scene: where, what was there, and what is allowed."""
+
+    path: str
+    value: Any
+    allowed: str
+
+    def __str__(self) -> str:
+        return f"{self.path} = {self.value!r}: {self.allowed}"
+
+
+class SceneError(ValueError):
+    """A scene that breaks the format's rules or GL's ranges; lists every problem found."""
+
+    def __init__(self, problems: Sequence[Problem]):
+        self.problems = tuple(problems)
+        lines = "\n  ".join(str(p) for p in self.problems)
+        super().__init__(f"invalid scene ({len(self.problems)} problem(s)):\n  {lines}")
+
+
+def _light_default_color(index: int) -> Color:
+    """Light 0's diffuse and specular default to white, every other light's to black (table 2.10)."""
+    return WHITE if index == 0 else BLACK
+
+
+@dataclass(frozen=True)
+class Light:
+    """One of GL_LIGHT0..7. ``modelview`` is the matrix current when position and spot direction were set."""
+
+    index: int = 0
+    enabled: bool = True
+    ambient: Color = BLACK
+    diffuse: Color | None = None  # None: the index's default (white for light 0, black otherwise)
+    specular: Color | None = None
+    position: Vec4 = (0.0, 0.0, 1.0, 0.0)
+    spot_direction: Vec3 = (0.0, 0.0, -1.0)
+    spot_exponent: float = 0.0
+    spot_cutoff: float = 180.0
+    constant_attenuation: float = 1.0
+    linear_attenuation: float = 0.0
+    quadratic_attenuation: float = 0.0
+    modelview: Matrix = IDENTITY
+
+    def __post_init__(self) -> None:
+        if isinstance(self.index, int) and not isinstance(self.index, bool):
+            default = _light_default_color(self.index)
+            if self.diffuse is None:
+                object.__setattr__(self, "diffuse", default)
+            if self.specular is None:
+                object.__setattr__(self, "specular", default)
+
+    @property
+    def is_directional(self) -> bool:
+        return self.position[3] == 0.0
+
+    @property
+    def is_spot(self) -> bool:
+        return self.spot_cutoff != 180.0
+
+    @property
+    def attenuation(self) -> tuple[float, float, float]:
+        return (self.constant_attenuation, self.linear_attenuation, self.quadratic_attenuation)
+
+
+@dataclass(frozen=True)
+class Material:
+    ambient: Color = (0.2, 0.2, 0.2, 1.0)
+    diffuse: Color = (0.8, 0.8, 0.8, 1.0)
+    specular: Color = BLACK
+    emission: Color = BLACK
+    shininess: float = 0.0
+
+
+@dataclass(frozen=True)
+class Materials:
+    front: Material = field(default_factory=Material)
+    back: Material = field(default_factory=Material)
+
+
+@dataclass(frozen=True)
+class LightModel:
+    ambient: Color = (0.2, 0.2, 0.2, 1.0)
+    local_viewer: bool = False
+    two_side: bool = False
+    color_control: str = "single"
+
+    @property
+    def separate_specular(self) -> bool:
+        return self.color_control == "separate_specular"
+
+
+@dataclass(frozen=True)
+class ColorMaterial:
+    """glColorMaterial(face, mode) and GL_COLOR_MATERIAL: which material colours track the current colour."""
+
+    enabled: bool = False
+    face: str = "front_and_back"
+    mode: str = "ambient_and_diffuse"
+
+    def tracks(self, face: str, prop: str) -> bool:
+        """Whether material property ``prop`` of ``face`` ('front' or 'back') follows the vertex colour."""
+        if not self.enabled or self.face not in (face, "front_and_back"):
+            return False
+        return self.mode == prop or (self.mode == "ambient_and_diffuse" and prop in ("ambient", "diffuse"))
+
+
+DEFAULT_NORMAL: Vec3 = (0.0, 0.0, 1.0)  # GL's initial current normal
+DEFAULT_COLOR: Color = WHITE  # GL's initial current colour
+
+
+def _as_array(value: Any, width: int, fill: float | None) -> np.ndarray:
+    arr = np.array(value, dtype=np.float64)
+    if arr.ndim == 1 and arr.size == 0:
+        arr = arr.reshape(0, width)
+    if fill is not None and arr.ndim == 2 and arr.shape[1] == width - 1:
+        arr = np.concatenate([arr, np.full((arr.shape[0], 1), fill)], axis=1)
+    arr.setflags(write=False)
+    return arr
+
+
+class Vertices:
+    """Per-vertex position (x, y, z, w), normal and current colour, as read-only float64 arrays.
+
+    Positions given with 3 numbers get w = 1, colours with 3 get alpha = 1 (as glVertex3f / glColor3f).
+    Normals and colours left out take GL's current-normal / current-colour defaults.
+    """
+
+    __slots__ = ("color", "normal", "position")
+
+    def __init__(self, position: Any = (), normal: Any = None, color: Any = None):
+        pos = _as_array(position, 4, 1.0)
+        n = pos.shape[0] if pos.ndim == 2 else 0
+        self.position = pos
+        self.normal = _as_array(np.tile(DEFAULT_NORMAL, (n, 1)) if normal is None else normal, 3, None)
+        self.color = _as_array(np.tile(DEFAULT_COLOR, (n, 1)) if color is None else color, 4, 1.0)
+
+    def __len__(self) -> int:
+        return self.position.shape[0] if self.position.ndim == 2 else 0
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Vertices):
+            return NotImplemented
+        return all(
+            a.shape == b.shape and bool(np.array_equal(a, b))
+            for a, b in ((self.position, other.position), (self.normal, other.normal), (self.color, other.color))
+        )
+
+    def __hash__(self) -> int:
+        return hash((self.position.tobytes(), self.normal.tobytes(), self.color.tobytes()))
+
+    def __repr__(self) -> str:
+        return f"Vertices(n={len(self)})"
+
+
+@dataclass(frozen=True)
+class Scene:
+    """The whole state lighting depends on. Lighting is on unless ``lighting=False``."""
+
+    lighting: bool = True
+    lights: tuple[Light, ...] = ()
+    light_model: LightModel = field(default_factory=LightModel)
+    material: Materials = field(default_factory=Materials)
+    color_material: ColorMaterial = field(default_factory=ColorMaterial)
+    normalize: bool = False
+    rescale_normal: bool = False
+    modelview: Matrix = IDENTITY
+    projection: Matrix = IDENTITY
+    viewport: tuple[int, int, int, int] = (0, 0, 64, 64)
+    shade_model: str = "smooth"
+    front_face: str = "ccw"
+    primitive: str = "triangles"
+    vertices: Vertices = field(default_factory=Vertices)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "lights", tuple(self.lights))
+        problems = structure_problems(self)
+        if problems:
+            raise SceneError(problems)
+
+    def light(self, index: int) -> Light | None:
+        for light in self.lights:
+            if light.index == index:
+                return light
+        return None
+
+    @property
+    def enabled_lights(self) -> tuple[Light, ...]:
+        return tuple(sorted((light for light in self.lights if light.enabled), key=lambda li: li.index))
+
+    def with_vertices(self, position: Any, normal: Any = None, color: Any = None) -> Scene:
+        return replace(self, vertices=Vertices(position, normal, color))
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Rules
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float, np.floating, np.integer)) and not isinstance(x, bool)
+
+
+def _check_numbers(path: str, value: Any, length: int, out: list[Problem]) -> None:
+    if not isinstance(value, (tuple, list)) or len(value) != length:
+        out.append(Problem(path, value, f"must be a list of {length} numbers"))
+        return
+    for i, x in enumerate(value):
+        if not _is_number(x) or not math.isfinite(float(x)):
+            out.append(Problem(f"{path}[{i}]", x, "must be a finite number"))
+
+
+def _check_number(path: str, value: Any, out: list[Problem]) -> None:
+    if not _is_number(value) or not math.isfinite(float(value)):
+        out.append(Problem(path, value, "must be a finite number"))
+
+
+def _check_bool(path: str, value: Any, out: list[Problem]) -> None:
+    if not isinstance(value, (bool, np.bool_)):
+        out.append(Problem(path, value, "must be true or false"))
+
+
+def _check_choice(path: str, value: Any, choices: Iterable[str], out: list[Problem]) -> None:
+    choices = tuple(choices)
+    if value not in choices:
+        out.append(Problem(path, value, "must be one of " + ", ".join(repr(c) for c in choices)))
+
+
+def _check_array(path: str, arr: np.ndarray, widths: str, n: int | None, out: list[Problem]) -> None:
+    width = len(widths.split(","))
+    if arr.ndim != 2 or arr.shape[1] != width:
+        out.append(Problem(path, f"array of shape {arr.shape}", f"must be a list of [{widths}] numbers per vertex"))
+        return
+    if n is not None and arr.shape[0] != n:
+        out.append(Problem(path, f"{arr.shape[0]} rows", f"must have one row per vertex ({n})"))
+    bad = np.argwhere(~np.isfinite(arr))
+    if bad.size:
+        i, j = bad[0]
+        out.append(Problem(f"{path}[{i}][{j}]", float(arr[i, j]), "must be a finite number"))
+
+
+def structure_problems(scene: Scene) -> list[Problem]:
+    """The format's own rules: types, shapes, names, finiteness. GL's value ranges are not checked here."""
+    out: list[Problem] = []
+    _check_bool("lighting", scene.lighting, out)
+    seen: set[int] = set()
+    for k, light in enumerate(scene.lights):
+        p = f"lights[{k}]"
+        if not isinstance(light, Light):
+            out.append(Problem(p, light, "must be a Light"))
+            continue
+        if not isinstance(light.index, (int, np.integer)) or isinstance(light.index, bool) or light.index < 0:
+            out.append(Problem(f"{p}.index", light.index, "must be a non-negative integer"))
+        elif light.index in seen:
+            out.append(Problem(f"{p}.index", light.index, "must be unique: each light appears at most once"))
+        else:
+            seen.add(int(light.index))
+        _check_bool(f"{p}.enabled", light.enabled, out)
+        for name in ("ambient", "diffuse", "specular"):
+            _check_numbers(f"{p}.{name}", getattr(light, name), 4, out)
+        _check_numbers(f"{p}.position", light.position, 4, out)
+        _check_numbers(f"{p}.spot_direction", light.spot_direction, 3, out)
+        _check_numbers(f"{p}.modelview", light.modelview, 16, out)
+        for name in ("spot_exponent", "spot_cutoff", "constant_attenuation", "linear_attenuation",
+                     "quadratic_attenuation"):
+            _check_number(f"{p}.{name}", getattr(light, name), out)
+    lm = scene.light_model
+    _check_numbers("light_model.ambient", lm.ambient, 4, out)
+    _check_bool("light_model.local_viewer", lm.local_viewer, out)
+    _check_bool("light_model.two_side", lm.two_side, out)
+    _check_choice("light_model.color_control", lm.color_control, COLOR_CONTROLS, out)
+    for face in ("front", "back"):
+        m = getattr(scene.material, face)
+        for name in ("ambient", "diffuse", "specular", "emission"):
+            _check_numbers(f"material.{face}.{name}", getattr(m, name), 4, out)
+        _check_number(f"material.{face}.shininess", m.shininess, out)
+    cm = scene.color_material
+    _check_bool("color_material.enabled", cm.enabled, out)
+    _check_choice("color_material.face", cm.face, COLOR_MATERIAL_FACES, out)
+    _check_choice("color_material.mode", cm.mode, COLOR_MATERIAL_MODES, out)
+    _check_bool("normalize", scene.normalize, out)
+    _check_bool("rescale_normal", scene.rescale_normal, out)
+    _check_numbers("modelview", scene.modelview, 16, out)
+    _check_numbers("projection", scene.projection, 16, out)
+    vp = scene.viewport
+    if not isinstance(vp, (tuple, list)) or len(vp) != 4 or not all(
+        isinstance(x, (int, np.integer)) and not isinstance(x, bool) for x in vp
+    ):
+        out.append(Problem("viewport", vp, "must be 4 integers [x, y, width, height]"))
+    _check_choice("shade_model", scene.shade_model, SHADE_MODELS, out)
+    _check_choice("front_face", scene.front_face, FRONT_FACES, out)
+    _check_choice("primitive", scene.primitive, PRIMITIVES, out)
+    v = scene.vertices
+    if not isinstance(v, Vertices):
+        out.append(Problem("vertices", v, "must be Vertices"))
+        return out
+    _check_array("vertices.position", v.position, "x, y, z, w", None, out)
+    n = len(v)
+    _check_array("vertices.normal", v.normal, "x, y, z", n, out)
+    _check_array("vertices.color", v.color, "r, g, b, a", n, out)
+    if v.position.ndim == 2 and v.position.shape[1] == 4:
+        zero_w = np.flatnonzero(v.position[:, 3] == 0.0)
+        if zero_w.size:
+            out.append(Problem(f"vertices.position[{zero_w[0]}][3]", 0.0,
+                               "w must be non-zero (a vertex at infinity has no eye position to light)"))
+    if scene.primitive in PRIMITIVES and n:
+        least, multiple = PRIMITIVES[scene.primitive]
+        if n < least or n % multiple:
+            out.append(Problem("vertices", f"{n} vertices",
+                               f"{scene.primitive} needs at least {least} vertices, a multiple of {multiple}"))
+    return out
+
+
+def gl_range_problems(scene: Scene, max_lights: int = MAX_LIGHTS) -> list[Problem]:
+    """What GL itself rejects (GL_INVALID_VALUE, or GL_INVALID_ENUM for a light beyond GL_MAX_LIGHTS)."""
+    out: list[Problem] = []
+    for k, light in enumerate(scene.lights):
+        p = f"lights[{k}]"
+        if light.index >= max_lights:
+            out.append(Problem(f"{p}.index", light.index, f"must be < GL_MAX_LIGHTS ({max_lights})"))
+        if not SPOT_EXPONENT_RANGE[0] <= light.spot_exponent <= SPOT_EXPONENT_RANGE[1]:
+            out.append(Problem(f"{p}.spot_exponent", light.spot_exponent, "must be in [0, 128]"))
+        if not (0.0 <= light.spot_cutoff <= 90.0 or light.spot_cutoff == 180.0):
+            out.append(Problem(f"{p}.spot_cutoff", light.spot_cutoff, "must be in [0, 90] or exactly 180"))
+        for name in ("constant_attenuation", "linear_attenuation", "quadratic_attenuation"):
+            if getattr(light, name) < 0.0:
+                out.append(Problem(f"{p}.{name}", getattr(light, name), "must be >= 0"))
+    for face in ("front", "back"):
+        s = getattr(scene.material, face).shininess
+        if not SHININESS_RANGE[0] <= s <= SHININESS_RANGE[1]:
+            out.append(Problem(f"material.{face}.shininess", s, "must be in [0, 128]"))
+    if len(scene.viewport) == 4 and (scene.viewport[2] < 0 or scene.viewport[3] < 0):
+        out.append(Problem("viewport", list(scene.viewport), "width and height must be >= 0"))
+    return out
+
+
+def check_gl_ranges(scene: Scene, max_lights: int = MAX_LIGHTS) -> None:
+    """Raise SceneError if GL would reject any of the scene's values."""
+    problems = gl_range_problems(scene, max_lights)
+    if problems:
+        raise SceneError(problems)
+
+
+# ----------------------------------------------------------------------------------------------------------
+# JSON
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, (tuple, list)):
+        return [_plain(x) for x in value]
+    if isinstance(value, (np.floating, float)):
+        return float(value)
+    if isinstance(value, (np.integer, int)) and not isinstance(value, bool):
+        return int(value)
+    return value
+
+
+def _diff_fields(obj: Any, default: Any, skip: tuple[str, ...] = ()) -> dict[str, Any]:
+    out = {}
+    for f in fields(obj):
+        if f.name in skip:
+            continue
+        value, base = getattr(obj, f.name), getattr(default, f.name)
+        if value != base:
+            out[f.name] = _plain(value)
+    return out
+
+
+def scene_to_json(scene: Scene) -> dict[str, Any]:
+    """The scene as a JSON-ready dict, every value equal to GL's default left out."""
+    out: dict[str, Any] = {"version": FORMAT_VERSION}
+    default = Scene()
+    if not scene.lighting:
+        out["lighting"] = False
+    if scene.lights:
+        lights = []
+        for light in scene.lights:
+            entry = {"index": int(light.index)}
+            entry.update(_diff_fields(light, Light(index=light.index), skip=("index",)))
+            lights.append(entry)
+        out["lights"] = lights
+    lm = _diff_fields(scene.light_model, LightModel())
+    if lm:
+        out["light_model"] = lm
+    mat = {face: _diff_fields(getattr(scene.material, face), Material()) for face in ("front", "back")}
+    mat = {k: v for k, v in mat.items() if v}
+    if mat:
+        out["material"] = mat
+    cm = _diff_fields(scene.color_material, ColorMaterial())
+    if cm:
+        out["color_material"] = cm
+    for name in ("normalize", "rescale_normal", "modelview", "projection", "viewport", "shade_model",
+                 "front_face", "primitive"):
+        if getattr(scene, name) != getattr(default, name):
+            out[name] = _plain(getattr(scene, name))
+    v = scene.vertices
+    if len(v):
+        verts: dict[str, Any] = {"position": v.position.tolist()}
+        if not np.all(v.normal == DEFAULT_NORMAL):
+            verts["normal"] = v.normal.tolist()
+        if not np.all(v.color == DEFAULT_COLOR):
+            verts["color"] = v.color.tolist()
+        out["vertices"] = verts
+    return out
+
+
+class _Reader:
+    """Reads the JSON form, collecting problems with their paths instead of stopping at the first."""
+
+    def __init__(self) -> None:
+        self.problems: list[Problem] = []
+
+    def obj(self, path: str, value: Any, allowed: Iterable[str]) -> Mapping[str, Any]:
+        if not isinstance(value, Mapping):
+            self.problems.append(Problem(path or "scene", value, "must be a JSON object"))
+            return {}
+        allowed = tuple(allowed)
+        for key in value:
+            if key not in allowed:
+                where = f"{path}.{key}" if path else key
+                self.problems.append(Problem(where, value[key], "is not a known key; known: " + ", ".join(allowed)))
+        return value
+
+    def word(self, value: Any) -> Any:
+        return _ALIASES.get(value, value) if isinstance(value, str) else value
+
+    def dataclass(self, path: str, cls: type, value: Any, extra: Mapping[str, Any] | None = None) -> Any:
+        names = {f.name: f for f in fields(cls)}
+        data = self.obj(path, value, names)
+        kwargs: dict[str, Any] = dict(extra or {})
+        for key, raw in data.items():
+            if key not in names:
+                continue
+            item = raw
+            if isinstance(raw, list):
+                item = tuple(raw)
+            kwargs[key] = self.word(item)
+        return kwargs
+
+
+_LIGHT_KEYS = tuple(f.name for f in fields(Light))
+_TOP_KEYS = ("version", *tuple(f.name for f in fields(Scene)))
+
+
+def scene_from_json(data: Mapping[str, Any], *, gl_ranges: bool = True, max_lights: int = MAX_LIGHTS) -> Scene:
+    """Read a scene from its JSON form, defaults filled in.
+
+    Raises SceneError naming every bad field. With ``gl_ranges=False``, values GL would reject (a cutoff
+    of 95, shininess 200) are accepted, for tests of GL's own error handling.
+    """
+    r = _Reader()
+    top = r.obj("", data, _TOP_KEYS)
+    version = top.get("version", FORMAT_VERSION)
+    if version != FORMAT_VERSION:
+        raise SceneError([Problem("version", version, f"must be {FORMAT_VERSION} (the format this litmus reads)")])
+    kwargs: dict[str, Any] = {}
+    for key in ("lighting", "normalize", "rescale_normal", "shade_model", "front_face", "primitive"):
+        if key in top:
+            kwargs[key] = r.word(top[key])
+    for key in ("modelview", "projection", "viewport"):
+        if key in top:
+            kwargs[key] = tuple(top[key]) if isinstance(top[key], list) else top[key]
+    if "lights" in top:
+        if not isinstance(top["lights"], list):
+            r.problems.append(Problem("lights", top["lights"], "must be a list of light objects"))
+        else:
+            lights = []
+            for k, raw in enumerate(top["lights"]):
+                lk = r.dataclass(f"lights[{k}]", Light, raw)
+                try:
+                    lights.append(Light(**lk))
+                except TypeError as exc:  # pragma: no cover - guarded by obj()
+                    r.problems.append(Problem(f"lights[{k}]", raw, str(exc)))
+            kwargs["lights"] = tuple(lights)
+    if "light_model" in top:
+        kwargs["light_model"] = LightModel(**r.dataclass("light_model", LightModel, top["light_model"]))
+    if "material" in top:
+        mats = r.obj("material", top["material"], ("front", "back"))
+        kwargs["material"] = Materials(**{
+            face: Material(**r.dataclass(f"material.{face}", Material, mats[face])) for face in mats
+            if face in ("front", "back")
+        })
+    if "color_material" in top:
+        kwargs["color_material"] = ColorMaterial(**r.dataclass("color_material", ColorMaterial,
+                                                               top["color_material"]))
+    if "vertices" in top:
+        verts = r.obj("vertices", top["vertices"], ("position", "normal", "color"))
+        try:
+            kwargs["vertices"] = Vertices(verts.get("position", ()), verts.get("normal"), verts.get("color"))
+        except (ValueError, TypeError) as exc:
+            r.problems.append(Problem("vertices", "...", f"must be rectangular lists of numbers ({exc})"))
+    if r.problems:
+        raise SceneError(r.problems)
+    scene = Scene(**kwargs)  # raises SceneError with the structure problems
+    if gl_ranges:
+        check_gl_ranges(scene, max_lights)
+    return scene
+
+
+# ----------------------------------------------------------------------------------------------------------
+# What GL receives
+
+
+def _f32(value: Any) -> Any:
+    if isinstance(value, tuple):
+        return tuple(float(np.float32(x)) for x in value)
+    return float(np.float32(value))
+
+
+def _f32_fields(obj: Any, names: Iterable[str]) -> Any:
+    return replace(obj, **{name: _f32(getattr(obj, name)) for name in names})
+
+
+def float32_scene(scene: Scene) -> Scene:
+    """The scene as GL receives it through the ``f``/``fv`` entry points: every number rounded to float32."""
+    colors = ("ambient", "diffuse", "specular")
+    lights = tuple(
+        _f32_fields(light, (*colors, "position", "spot_direction", "spot_exponent", "spot_cutoff",
+                            "constant_attenuation", "linear_attenuation", "quadratic_attenuation", "modelview"))
+        for light in scene.lights
+    )
+    mat = ("ambient", "diffuse", "specular", "emission", "shininess")
+    v = scene.vertices
+    return replace(
+        scene,
+        lights=lights,
+        light_model=_f32_fields(scene.light_model, ("ambient",)),
+        material=Materials(_f32_fields(scene.material.front, mat), _f32_fields(scene.material.back, mat)),
+        modelview=_f32(scene.modelview),
+        projection=_f32(scene.projection),
+        vertices=Vertices(*(a.astype(np.float32).astype(np.float64) for a in (v.position, v.normal, v.color))),
+    )
