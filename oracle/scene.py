@@ -15,6 +15,7 @@ The JSON form uses GL's names in lower case without ``GL_`` and omits every valu
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, fields, replace
@@ -590,3 +591,23 @@ def float32_scene(scene: Scene) -> Scene:
         projection=_f32(scene.projection),
         vertices=Vertices(*(a.astype(np.float32).astype(np.float64) for a in (v.position, v.normal, v.color))),
     )
+
+
+def json_text(data: Any) -> str:
+    """JSON text for people: one key per line, each vector, matrix or vertex row on one line."""
+
+    def write(value: Any, indent: str) -> str:
+        inner = indent + "  "
+        if isinstance(value, dict):
+            items = [f"{inner}{json.dumps(k)}: {write(v, inner)}" for k, v in value.items()]
+            return "{\n" + ",\n".join(items) + "\n" + indent + "}"
+        if isinstance(value, list) and value and isinstance(value[0], (list, dict)):
+            return "[\n" + ",\n".join(inner + write(v, inner) for v in value) + "\n" + indent + "]"
+        return json.dumps(value)
+
+    return write(data, "") + "\n"
+
+
+def dumps_scene(scene: Scene) -> str:
+    """The scene's JSON text (defaults left out), laid out by json_text."""
+    return json_text(scene_to_json(scene))
