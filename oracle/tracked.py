@@ -76,7 +76,8 @@ class Tracked:
 
     def __mul__(self, other: Any) -> Tracked:
         ov, oe = self._split(other)
-        e = np.abs(self.v) * oe + np.abs(ov) * self.e + self.e * oe
+        with np.errstate(invalid="ignore", over="ignore"):  # inf * 0 becomes "no bound" in _new
+            e = np.abs(self.v) * oe + np.abs(ov) * self.e + self.e * oe
         return self._new(self.v * ov, e)
 
     __rmul__ = __mul__

@@ -1,0 +1,190 @@
+"""What a conformance test calls: run a scene through the backend's probes, judge it, record it, assert.
+
+A Session owns the backend (opened on first use, in its worker process) and the results file; a Check is
+one test's handle on it. Results go to ``results[-WORKER].jsonl`` line by line, flushed, so a run that is
+killed still leaves everything that finished.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from conformance.judge import Judgement, Status, judge_vertices, oracle_shading
+from oracle.scene import Scene, scene_to_json
+
+VERTEX_PROBES = ("feedback", "point")
+CRASHES_BEFORE_GIVING_UP = 3
+MAX_FAILURE_RECORDS_PER_TEST = 12
+
+
+class Recorder:
+    """Appends JSON records to a results file, one per line, flushed after each."""
+
+    def __init__(self, report_dir: str | None, worker: str = ""):
+        self.path: Path | None = None
+        self._file = None
+        if report_dir:
+            Path(report_dir).mkdir(parents=True, exist_ok=True)
+            self.path = Path(report_dir) / (f"results-{worker}.jsonl" if worker else "results.jsonl")
+            self._file = self.path.open("a", encoding="utf-8")
+
+    def write(self, record: dict[str, Any]) -> None:
+        if self._file is not None:
+            self._file.write(json.dumps(record, default=_jsonable) + "\n")
+            self._file.flush()
+
+    def close(self) -> None:
+        if self._file is not None:
+            self._file.close()
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    if isinstance(value, Status):
+        return value.label
+    return str(value)
+
+
+class Session:
+    def __init__(self, backend_name: str, probes: Sequence[str], report_dir: str | None, worker: str = ""):
+        self.backend_name = backend_name
+        self.probes = tuple(probes)
+        self.recorder = Recorder(report_dir, worker)
+        self._backend = None
+        self._open_error: str | None = None
+        self.crashes: dict[str, int] = {}
+        self.failure_records: dict[str, int] = {}
+        self.started = time.time()
+
+    @property
+    def backend(self):  # -> Backend | None
+        if self._backend is None and self._open_error is None:
+            from conformance.backends import open_backend
+
+            try:
+                self._backend = open_backend(self.backend_name)
+                info = self._backend.describe()
+            except Exception as exc:  # a backend that cannot start is a verdict, not a litmus crash
+                self._open_error = f"{type(exc).__name__}: {exc}"
+                info = {}
+            self.recorder.write({"type": "run", "backend": self.backend_name, "info": info,
+                                 "open_error": self._open_error, "host": platform.node(),
+                                 "python": platform.python_version(), "started": self.started,
+                                 "pid": os.getpid()})
+        return self._backend
+
+    @property
+    def open_error(self) -> str | None:
+        _ = self.backend
+        return self._open_error
+
+    def run_probe(self, probe: str, scene: Scene, **opts: Any):  # -> ProbeResult
+        from conformance.backends.base import ProbeResult
+
+        if self.open_error:
+            return ProbeResult(status="error", probe=probe, detail=f"backend {self.backend_name!r} did not start: "
+                               f"{self.open_error}")
+        if self.crashes.get(probe, 0) >= CRASHES_BEFORE_GIVING_UP:
+            return ProbeResult(status="crash", probe=probe, detail=f"not run: the {probe} probe crashed or hung "
+                               f"the backend {self.crashes[probe]} times in this session")
+        method = {"feedback": self.backend.feedback, "point": self.backend.point_probe,
+                  "image": self.backend.image}[probe]
+        result = method([scene], **opts)[0]
+        if result.status in ("crash", "timeout"):
+            self.crashes[probe] = self.crashes.get(probe, 0) + 1
+        return result
+
+    def close(self) -> None:
+        if self._backend is not None:
+            self._backend.close()
+        self.recorder.close()
+
+
+class Check:
+    """One test's access to the backend: ``check(scene)`` judges it, ``probe(scene)`` returns raw results."""
+
+    def __init__(self, session: Session, feature: str, test: str):
+        self.session = session
+        self.feature = feature
+        self.test = test
+
+    def probe(self, scene: Scene, probe: str = "point", **opts: Any):  # -> ProbeResult
+        """The raw probe result (colours, GL errors, queried state) for tests that judge state themselves."""
+        return self.session.run_probe(probe, scene, **opts)
+
+    def check(self, scene: Scene, probes: Sequence[str] = VERTEX_PROBES) -> list[Judgement]:
+        """Run the scene through each requested vertex probe, judge, record; raise AssertionError on failure."""
+        __tracebackhide__ = True
+        shading = oracle_shading(scene)
+        judgements = []
+        for probe in (p for p in probes if p in self.session.probes):
+            result = self.session.run_probe(probe, scene)
+            judgement = judge_vertices(scene, result, shading)
+            judgements.append(judgement)
+            self._record(scene, judgement, result)
+            _target(judgement)
+        failing = [j for j in judgements if j.status >= Status.FAIL]
+        if failing:
+            raise AssertionError(failure_message(self.feature, self.session.backend_name, scene, failing))
+        return judgements
+
+    def _record(self, scene: Scene, judgement: Judgement, result: Any) -> None:
+        record: dict[str, Any] = {"type": "case", "feature": self.feature, "test": self.test,
+                                  "backend": self.session.backend_name, **judgement.as_dict()}
+        if judgement.status != Status.PASS:
+            key = self.test + "/" + judgement.probe
+            count = self.session.failure_records.get(key, 0)
+            self.session.failure_records[key] = count + 1
+            if count >= MAX_FAILURE_RECORDS_PER_TEST and judgement.status == Status.FAIL:
+                record["mismatches"] = record["mismatches"][:2]
+            record["scene"] = scene_to_json(scene)
+            record["gl_errors"] = getattr(result, "gl_errors", [])
+        self.session.recorder.write(record)
+
+
+def _target(judgement: Judgement) -> None:
+    try:
+        from hypothesis import target
+        from hypothesis.control import currently_in_test_context
+    except ImportError:  # pragma: no cover
+        return
+    if currently_in_test_context() and np.isfinite(judgement.worst_ratio):
+        target(judgement.worst_ratio, label=f"{judgement.probe}: error / tolerance")
+
+
+def failure_message(feature: str, backend: str, scene: Scene, judgements: Sequence[Judgement]) -> str:
+    """numpy.testing-style text: the rule, how many mismatched, the worst, then the vertices and the scene."""
+    lines = []
+    for j in judgements:
+        lines.append(f"feature {feature!r}, probe {j.probe!r}, backend {backend!r}: {j.status.label}")
+        if j.detail:
+            lines.append(f"  {j.detail}")
+        if j.status != Status.FAIL:
+            continue
+        lines.append(f"  tolerance: {j.rule}")
+        pct = 100.0 * j.failed / max(j.vertices, 1)
+        lines.append(f"  Mismatched vertices: {j.failed} / {j.vertices} ({pct:.3g}%)")
+        lines.append(f"  Max |error| / tolerance: {j.worst_ratio:.4g}")
+        for m in j.mismatches[:6]:
+            if m.reason:
+                continue
+            lines.append(f"  vertex {m.vertex} ({m.face}): expected {_fmt(m.expected)}")
+            lines.append(f"  {' ' * len(str(m.vertex))}         observed {_fmt(m.observed)}")
+            lines.append(f"  {' ' * len(str(m.vertex))}        tolerance {_fmt(m.tolerance)}")
+    lines.append("scene: " + json.dumps(scene_to_json(scene)))
+    return "\n".join(lines)
+
+
+def _fmt(values: Sequence[float]) -> str:
+    return "[" + ", ".join(f"{v:.7g}" for v in values) + "]"

@@ -1,0 +1,197 @@
+"""Judging observed colours against the oracle: verdicts, tolerances and the rule that applied.
+
+Vertex tolerance (feedback and point probes), per vertex and channel:
+
+    tol = FLOOR + bound_GL
+
+where ``bound_GL`` is the oracle's propagated error bound for this very scene and vertex under GL 2.1's
+allowance of 1 part in 10^5 per operation (spec 2.1.1, ``oracle.bounds.GL_SPEC``), and ``FLOOR`` = 1e-5
+absorbs what the equation does not model (the float32 read-back, the order in which an implementation
+sums). An observed value passes when ``|observed - expected| <= tol`` in every channel. A vertex the oracle
+flags (spot-cone edge, specular gate at n.VP = 0, undefined maths) or whose polygon is nearly edge-on (front
+or back colour) is *ambiguous* when the observed value lies inside ``[lo - tol, hi + tol]``, the envelope of
+every side of its discontinuities: reported, never a failure.
+
+Statuses are ordered like piglit's, so a regression between two runs is ``old < new``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import IntEnum
+from typing import Any
+
+import numpy as np
+
+from oracle.bounds import GL_SPEC
+from oracle.lighting import FaceShading, Shading, shade
+from oracle.scene import Scene
+
+FLOOR = 1e-5
+MAX_MISMATCHES_KEPT = 16
+TOLERANCE_RULE = (
+    "per channel: |observed - expected| <= 1e-5 + B, B = the oracle's error bound for this scene and vertex "
+    "with 1e-5 relative error per operation (GL 2.1 section 2.1.1); near a flagged discontinuity, inside the "
+    "envelope of both sides widened by the same tolerance is ambiguous"
+)
+FACING_EPSILON = 1e-3  # window-space area (pixels^2) below which a polygon's facing is ambiguous
+
+
+class Status(IntEnum):
+    PASS = 0
+    AMBIGUOUS = 1
+    UNSUPPORTED = 2
+    FAIL = 3
+    GL_ERROR = 4
+    TIMEOUT = 5
+    CRASH = 6
+
+    @property
+    def label(self) -> str:
+        return self.name.lower().replace("_", "-")
+
+    @classmethod
+    def from_label(cls, label: str) -> Status:
+        return cls[label.upper().replace("-", "_")]
+
+
+_RESULT_STATUS = {"ok": Status.PASS, "crash": Status.CRASH, "timeout": Status.TIMEOUT, "gl-error": Status.GL_ERROR,
+                  "unsupported": Status.UNSUPPORTED, "error": Status.CRASH}
+
+
+@dataclass
+class Mismatch:
+    """One vertex outside its tolerance: what was expected, what came, and why it was allowed or not."""
+
+    vertex: int
+    face: str
+    expected: list[float]
+    observed: list[float]
+    tolerance: list[float]
+    lo: list[float]
+    hi: list[float]
+    ratio: float  # worst |observed - expected| / tolerance over the channels
+    reason: str  # "" for a failure, else why it is ambiguous
+
+    def as_dict(self) -> dict[str, Any]:
+        return dict(vars(self))
+
+
+@dataclass
+class Judgement:
+    status: Status
+    probe: str
+    vertices: int = 0
+    failed: int = 0
+    ambiguous: int = 0
+    worst_ratio: float = 0.0  # max |observed - expected| / tolerance over every judged value
+    mismatches: list[Mismatch] = field(default_factory=list)
+    rule: str = TOLERANCE_RULE
+    detail: str = ""
+
+    def as_dict(self) -> dict[str, Any]:
+        out = {k: v for k, v in vars(self).items() if k != "mismatches"}
+        out["status"] = self.status.label
+        out["mismatches"] = [m.as_dict() for m in self.mismatches]
+        return out
+
+
+def oracle_shading(scene: Scene) -> Shading:
+    """The oracle's verdict material for a scene: GL's tolerance model, flags and envelopes."""
+    return shade(scene, error_model=GL_SPEC)
+
+
+def _expected(face: FaceShading, with_secondary: bool) -> tuple[np.ndarray, ...]:
+    """Expected value, error bound, envelope lo/hi (N, 4) as the probe sees it."""
+    if not with_secondary:
+        return face.primary, face.primary_error, face.primary_lo, face.primary_hi
+
+    def summed(p: np.ndarray, s: np.ndarray) -> np.ndarray:
+        out = p.copy()
+        out[:, :3] += s[:, :3]  # GL's colour sum adds RGB; alpha is the primary's
+        return out
+
+    return (summed(face.primary, face.secondary), summed(face.primary_error, face.secondary_error),
+            summed(face.primary_lo, face.secondary_lo), summed(face.primary_hi, face.secondary_hi))
+
+
+def _polygon_faces(scene: Scene, window: np.ndarray, polygon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each emitted vertex: 'back' or 'front' by the polygon's window-space area, and facing ambiguity."""
+    faces = np.full(len(polygon), "front", dtype=object)
+    unsure = np.zeros(len(polygon), dtype=bool)
+    if not scene.light_model.two_side or scene.primitive in ("points", "lines", "line_strip", "line_loop"):
+        return faces, unsure
+    for p in np.unique(polygon):
+        idx = np.flatnonzero(polygon == p)
+        x, y = window[idx, 0], window[idx, 1]
+        area = 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+        front = (area > 0) == (scene.front_face == "ccw")
+        faces[idx] = "front" if front else "back"
+        unsure[idx] = abs(area) <= FACING_EPSILON
+    return faces, unsure
+
+
+def judge_vertices(scene: Scene, result: Any, shading: Shading | None = None) -> Judgement:
+    """Judge a feedback or point-probe result (see conformance.backends.base.ProbeResult)."""
+    probe = result.probe
+    if result.status != "ok":
+        return Judgement(_RESULT_STATUS.get(result.status, Status.CRASH), probe, detail=result.detail or "")
+    shading = shading or oracle_shading(scene)
+    observed = np.asarray(result.colors, dtype=np.float64)
+    n = len(scene.vertices)
+    if probe == "point":
+        index = np.arange(n)
+        faces = np.full(n, "front", dtype=object)
+        unsure_face = np.zeros(n, dtype=bool)
+    else:
+        index = np.asarray(result.vertex_index, dtype=np.int64)
+        faces, unsure_face = _polygon_faces(scene, np.asarray(result.window), np.asarray(result.polygon))
+    if observed.shape != (len(index), 4):
+        return Judgement(Status.FAIL, probe, detail=f"expected {len(index)} colours of 4 channels, got shape "
+                         f"{observed.shape}")
+    with_secondary = probe == "point"
+    per_face = {f: _expected(shading.face(f), with_secondary) for f in ("front", "back")}
+    exp = np.empty((len(index), 4))
+    bound = np.empty_like(exp)
+    lo = np.empty_like(exp)
+    hi = np.empty_like(exp)
+    for f in ("front", "back"):
+        sel = faces == f
+        e, b, low, high = per_face[f]
+        exp[sel], bound[sel], lo[sel], hi[sel] = e[index[sel]], b[index[sel]], low[index[sel]], high[index[sel]]
+    other = np.where(faces == "front", "back", "front")
+    for f in ("front", "back"):  # an edge-on polygon may take either face's colour
+        sel = unsure_face & (other == f)
+        _, _, low, high = per_face[f]
+        lo[sel] = np.minimum(lo[sel], low[index[sel]])
+        hi[sel] = np.maximum(hi[sel], high[index[sel]])
+    tol = FLOOR + bound
+    with np.errstate(invalid="ignore"):
+        ratio = np.abs(observed - exp) / tol
+    ratio = np.where(np.isnan(ratio), np.inf, ratio)
+    worst = ratio.max(axis=1) if len(ratio) else np.zeros(0)
+    flagged = (shading.ambiguous | shading.undefined_any)[index] | unsure_face
+    inside = np.all((observed >= lo - tol) & (observed <= hi + tol), axis=1)
+    bad = worst > 1.0
+    ambiguous = bad & flagged & inside
+    failed = bad & ~ambiguous
+    reasons = _reasons(shading, index, unsure_face)
+    mismatches = [
+        Mismatch(int(index[m]), str(faces[m]), exp[m].tolist(), observed[m].tolist(), tol[m].tolist(),
+                 lo[m].tolist(), hi[m].tolist(), float(worst[m]), "" if failed[m] else reasons[m])
+        for m in np.flatnonzero(bad)[:MAX_MISMATCHES_KEPT]
+    ]
+    status = Status.FAIL if failed.any() else Status.AMBIGUOUS if ambiguous.any() else Status.PASS
+    return Judgement(status, probe, vertices=len(index), failed=int(failed.sum()), ambiguous=int(ambiguous.sum()),
+                     worst_ratio=float(worst.max()) if len(worst) else 0.0, mismatches=mismatches)
+
+
+def _reasons(shading: Shading, index: np.ndarray, unsure_face: np.ndarray) -> list[str]:
+    names = [(k, v[index]) for k, v in {**shading.flags, **shading.undefined}.items()]
+    out = []
+    for m in range(len(index)):
+        why = [k.replace("_", " ") for k, mask in names if mask[m]]
+        if unsure_face[m]:
+            why.append("polygon nearly edge-on (front or back colour)")
+        out.append(", ".join(why))
+    return out

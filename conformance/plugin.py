@@ -1,0 +1,101 @@
+"""pytest plugin for the conformance suite: options, hypothesis profiles, one marker per feature, fixtures.
+
+Loaded through the ``pytest11`` entry point; it imports nothing heavy until a suite test asks for the
+``litmus`` fixture, so test runs that do not use the suite pay nothing for it.
+
+Options (each also an ini key): ``--backend NAME`` (default osmesa-llvmpipe), ``--probe`` (repeatable:
+feedback, point, image; default all), ``--litmus-report DIR`` (results.jsonl written as the run goes).
+Profiles: ``--hypothesis-profile dev|ci|thorough``.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import pytest
+
+FEATURES: dict[str, str] = {
+    "emission": "material emission e_cm",
+    "ambient_scene": "global ambient a_cm * a_cs (GL_LIGHT_MODEL_AMBIENT)",
+    "ambient_light": "per-light ambient a_cm * a_cli",
+    "diffuse": "diffuse (n.VP) d_cm * d_cli",
+    "specular_exponent": "specular with GL's half vector, shininess 0..128, infinite viewer",
+    "specular_local_eye_half_angle": "specular with a local viewer (h = VP + VPe)",
+    "attenuation_position": "constant, linear and quadratic attenuation of positional lights",
+    "spot_exponent_direction": "spot exponent and direction, positional and directional spotlights",
+    "spot_cutoff": "spot cutoff 0..90 and 180, the cone edge",
+    "directional_positional": "directional (w = 0) against positional lights",
+    "many_lights": "all GL_MAX_LIGHTS lights at once, any subset enabled",
+    "light_transform": "light position and spot direction under the modelview current at glLight time",
+    "two_sided": "two-sided lighting: back material, -n, back-facing polygons, points always front",
+    "color_material": "glColorMaterial, every face and mode",
+    "rescale_normal": "GL_NORMALIZE, GL_RESCALE_NORMAL and unnormalised normals",
+    "separate_specular": "GL_SEPARATE_SPECULAR_COLOR",
+    "alpha_clamp": "alpha from d_cm and clamping to [0, 1]",
+    "vertex_w": "vertices with w != 1",
+    "shading_interpolation": "flat (provoking vertex) and smooth (Gouraud) shading at pixel level",
+    "state_queries": "glGetLightfv in eye coordinates, glGetMaterialfv, defaults of every parameter",
+    "gl_errors": "GL_INVALID_VALUE / GL_INVALID_ENUM, and erroneous calls leave state unchanged",
+}
+PROBES = ("feedback", "point", "image")
+DEFAULT_BACKEND = "osmesa-llvmpipe"
+
+
+def _register_profiles() -> None:
+    from hypothesis import HealthCheck, settings
+
+    common: dict[str, Any] = {"deadline": None, "print_blob": True,
+                              "suppress_health_check": [HealthCheck.too_slow, HealthCheck.data_too_large,
+                                                        HealthCheck.function_scoped_fixture,
+                                                        HealthCheck.filter_too_much]}
+    settings.register_profile("dev", max_examples=15, **common)
+    settings.register_profile("ci", max_examples=25, derandomize=True, database=None, **common)
+    settings.register_profile("thorough", max_examples=250, **common)
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    group = parser.getgroup("litmus", "litmus conformance suite")
+    group.addoption("--backend", default=None, help=f"GL implementation to test (default {DEFAULT_BACKEND}); "
+                    "a built-in name, package.module:Class, or a litmus.backends entry point")
+    group.addoption("--probe", action="append", choices=PROBES, default=None,
+                    help="probe(s) to run (repeatable; default: all that apply to each test)")
+    group.addoption("--litmus-report", default=None, metavar="DIR",
+                    help="directory for results.jsonl (written as the run goes)")
+    parser.addini("litmus_backend", "default for --backend", default=DEFAULT_BACKEND)
+    parser.addini("litmus_report", "default for --litmus-report", default="")
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    _register_profiles()
+    for name, description in FEATURES.items():
+        config.addinivalue_line("markers", f"{name}: litmus feature: {description}")
+
+
+def _option(config: pytest.Config, name: str, ini: str) -> str | None:
+    value = config.getoption(name)
+    return value if value is not None else (config.getini(ini) or None)
+
+
+@pytest.fixture(scope="session")
+def litmus_session(request: pytest.FixtureRequest):  # -> conformance.harness.Session
+    from conformance.harness import Session
+
+    config = request.config
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "")
+    session = Session(
+        backend_name=_option(config, "--backend", "litmus_backend") or DEFAULT_BACKEND,
+        probes=tuple(config.getoption("--probe") or PROBES),
+        report_dir=_option(config, "--litmus-report", "litmus_report"),
+        worker=worker,
+    )
+    yield session
+    session.close()
+
+
+@pytest.fixture
+def litmus(litmus_session, request: pytest.FixtureRequest):  # -> conformance.harness.Check
+    from conformance.harness import Check
+
+    feature = next((m.name for m in request.node.iter_markers() if m.name in FEATURES), "unknown")
+    return Check(litmus_session, feature=feature, test=request.node.nodeid)

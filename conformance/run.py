@@ -1,0 +1,82 @@
+"""``litmus run``: the conformance suite through pytest, then the results merged and the report written."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from conformance.plugin import DEFAULT_BACKEND, FEATURES, PROBES
+
+PROFILES = ("dev", "ci", "thorough")
+
+
+def add_subcommand(sub: Any) -> None:
+    p = sub.add_parser("run", help="run the conformance suite against a GL implementation")
+    p.add_argument("--backend", default=DEFAULT_BACKEND,
+                   help=f"built-in name, package.module:Class, or entry point (default {DEFAULT_BACKEND})")
+    p.add_argument("--features", default="", help="comma-separated features (default all): " + ", ".join(FEATURES))
+    p.add_argument("--probe", action="append", choices=PROBES, help="probe(s) to run (repeatable; default all)")
+    p.add_argument("--profile", choices=PROFILES, default="ci",
+                   help="hypothesis profile: dev (quick), ci (derandomised, fixed seed), thorough (10x)")
+    p.add_argument("--report", default=None, metavar="DIR",
+                   help="report directory (default reports/<date>-<backend>)")
+    p.add_argument("--junit", default=None, metavar="FILE", help="also write JUnit XML")
+    p.add_argument("-n", "--workers", default=None, help="pytest-xdist workers (e.g. 2 or auto)")
+    p.add_argument("--pytest-args", default="", help="extra arguments passed to pytest, as one string")
+    p.set_defaults(func=run_command)
+
+
+def _features(text: str) -> list[str]:
+    names = [f.strip() for f in text.split(",") if f.strip()]
+    unknown = [f for f in names if f not in FEATURES]
+    if unknown:
+        raise SystemExit(f"litmus run: --features: unknown feature(s) {', '.join(unknown)}; "
+                         f"known: {', '.join(FEATURES)}")
+    return names
+
+
+def run_command(args: argparse.Namespace) -> int:
+    import shlex
+
+    import pytest
+
+    features = _features(args.features)
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    safe_backend = "".join(c if c.isalnum() or c in "-_." else "_" for c in args.backend)
+    report_dir = Path(args.report or Path("reports") / f"{stamp}-{safe_backend}")
+    report_dir.mkdir(parents=True, exist_ok=True)
+    for old in report_dir.glob("results*.jsonl"):
+        old.unlink()
+    command = ["litmus", *sys.argv[2:]] if sys.argv[1:2] == ["run"] else ["litmus", "run"]
+    (report_dir / "run.json").write_text(json.dumps({
+        "backend": args.backend, "profile": args.profile, "features": features or list(FEATURES),
+        "probes": args.probe or list(PROBES), "command": " ".join(shlex.quote(c) for c in command),
+        "started": time.time(),
+    }, indent=1))
+    pytest_args = ["--pyargs", "conformance.suite", "--backend", args.backend, "--hypothesis-profile", args.profile,
+                   "--litmus-report", str(report_dir), "-p", "no:cacheprovider", "-q", "-rN"]
+    for probe in args.probe or ():
+        pytest_args += ["--probe", probe]
+    if features:
+        pytest_args += ["-m", " or ".join(features)]
+    if args.junit:
+        pytest_args += ["--junitxml", args.junit]
+    if args.workers:
+        pytest_args += ["-n", str(args.workers)]
+    pytest_args += shlex.split(args.pytest_args)
+    started = time.time()
+    code = pytest.main(pytest_args)
+    wall = time.time() - started
+    from conformance.report import write_report
+
+    summary = write_report(report_dir, wall_s=wall)
+    print(f"litmus: {summary}  report: {report_dir / 'index.html'}")
+    if code == pytest.ExitCode.OK:
+        return 0
+    if code == pytest.ExitCode.TESTS_FAILED:
+        return 1
+    return 2

@@ -1,0 +1,28 @@
+"""Two-sided lighting: back-facing polygons take the back material and -n; without it, both faces
+take the front colour; points always take the front colour.
+"""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import example, given
+
+from conformance.feature_scenes import VIEW, two_sided
+from oracle.scene import Light, LightModel, Material, Materials, Scene, Vertices
+
+pytestmark = pytest.mark.two_sided
+
+
+# clockwise on screen: back face, -n faces the light: green
+@example(
+    scene=Scene(
+        lights=(Light(),),
+        light_model=LightModel(two_side=True),
+        modelview=VIEW,
+        material=Materials(Material(), Material(diffuse=(0.0, 1.0, 0.0, 1.0))),
+        vertices=Vertices([(0.0, 0.0, 0.0, 1.0), (0.0, 1.0, 0.0, 1.0), (1.0, 0.0, 0.0, 1.0)], [(0.0, 0.0, -1.0)] * 3),
+    )
+)
+@given(scene=two_sided())
+def test_two_sided(litmus, scene: Scene) -> None:
+    litmus.check(scene)

@@ -1,0 +1,26 @@
+"""Vertices with w != 1: the eye position is divided by w before lighting."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import example, given
+
+from conformance.feature_scenes import VIEW, vertex_w
+from oracle.scene import Light, LightModel, Scene, Vertices
+
+pytestmark = pytest.mark.vertex_w
+
+
+# (0.5, 0, 0, 0.5) is the point (1, 0, 0)
+@example(
+    scene=Scene(
+        lights=(Light(position=(0.0, 0.0, 2.0, 1.0), modelview=VIEW),),
+        primitive="points",
+        modelview=VIEW,
+        light_model=LightModel(local_viewer=True),
+        vertices=Vertices([(0.5, 0.0, 0.0, 0.5)]),
+    )
+)
+@given(scene=vertex_w())
+def test_vertex_w(litmus, scene: Scene) -> None:
+    litmus.check(scene)
