@@ -1,0 +1,81 @@
+"""The Backend protocol and the result every probe returns (see docs/backends.md)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from oracle.scene import Scene
+
+STATUSES = ("ok", "crash", "timeout", "gl-error", "unsupported", "error")
+PROBES = ("feedback", "point", "image")
+ARRAY_FIELDS = ("colors", "window", "vertex_index", "polygon", "image", "image_float")
+
+
+@dataclass
+class ProbeResult:
+    """What one probe observed for one scene. Arrays are float64 (indices int64) whatever GL returned.
+
+    feedback: ``colors`` (M, 4) and ``window`` (M, 3) per emitted feedback vertex, ``vertex_index`` (M,) the
+    scene vertex each one is, ``polygon`` (M,) which emitted primitive it belongs to, ``tokens`` the kind of
+    each primitive ("point", "line", "line_reset", "polygon").
+    point: ``colors`` (N, 4) per scene vertex, front face, primary + secondary as the pipeline summed them
+    (NaN where the vertex drew nothing).
+    image: ``image`` (H, W, 4) the 8-bit framebuffer / 255, ``image_float`` the same from a GL_RGBA32F one;
+    row 0 is window y = 0 (GL's bottom-up order), so image[y, x] is the pixel centred at (x + .5, y + .5).
+    """
+
+    status: str
+    probe: str
+    colors: np.ndarray | None = None
+    window: np.ndarray | None = None
+    vertex_index: np.ndarray | None = None
+    polygon: np.ndarray | None = None
+    image: np.ndarray | None = None
+    gl_errors: list[dict] = field(default_factory=list)
+    state: dict = field(default_factory=dict)
+    detail: str = ""
+    tokens: list[str] | None = None
+    image_float: np.ndarray | None = None
+    elapsed_s: float = 0.0  # time the backend spent on this scene (inside the worker)
+
+    def __post_init__(self) -> None:
+        if self.status not in STATUSES:
+            raise ValueError(f"status = {self.status!r}: must be one of {STATUSES}")
+        if self.probe not in PROBES:
+            raise ValueError(f"probe = {self.probe!r}: must be one of {PROBES}")
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+
+@runtime_checkable
+class Backend(Protocol):
+    """Anything that can run the three probes on batches of scenes. Each method returns one result per scene."""
+
+    name: str
+
+    def describe(self) -> dict[str, Any]:
+        """vendor, renderer, version, extensions (list), max_lights, libraries {name: version or path}."""
+        ...
+
+    def feedback(self, scenes: Sequence[Scene], **opts: Any) -> list[ProbeResult]: ...
+
+    def point_probe(self, scenes: Sequence[Scene]) -> list[ProbeResult]: ...
+
+    def image(self, scenes: Sequence[Scene], size: tuple[int, int] | None = None) -> list[ProbeResult]: ...
+
+    def close(self) -> None: ...
+
+
+class BackendUnavailable(RuntimeError):
+    """The backend cannot run here: which library or context was missing, and why."""
+
+    def __init__(self, name: str, reason: str):
+        self.name = name
+        self.reason = reason
+        super().__init__(f"backend {name!r} is not available: {reason}")

@@ -1,0 +1,150 @@
+"""Messages between litmus and a backend worker: a JSON header followed by raw .npy arrays.
+
+Frame: 4-byte big-endian header length, the JSON header, then for each name in header["arrays"] (in order)
+an 8-byte length and the array in .npy format. Arrays are read with ``allow_pickle=False`` and must be
+numeric, so nothing a misbehaving GL process writes can make the parent execute code.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import select
+import struct
+import time
+from dataclasses import fields, replace
+from typing import Any
+
+import numpy as np
+
+from conformance.backends.base import ARRAY_FIELDS, ProbeResult
+from oracle.scene import Scene, Vertices, scene_from_json, scene_to_json
+
+MAX_HEADER = 64 << 20
+MAX_ARRAY = 4 << 30
+
+
+class WireError(RuntimeError):
+    """The other side closed the pipe, sent something malformed, or did not answer in time."""
+
+
+class WireTimeout(WireError):
+    pass
+
+
+def _npy(a: np.ndarray) -> bytes:
+    buf = io.BytesIO()
+    np.save(buf, np.ascontiguousarray(a), allow_pickle=False)
+    return buf.getvalue()
+
+
+def write_message(fd: int, header: dict[str, Any], arrays: dict[str, np.ndarray] | None = None) -> None:
+    arrays = arrays or {}
+    head = json.dumps({**header, "arrays": list(arrays)}).encode()
+    parts = [struct.pack(">I", len(head)), head]
+    for a in arrays.values():
+        blob = _npy(a)
+        parts += [struct.pack(">Q", len(blob)), blob]
+    data = b"".join(parts)
+    view = memoryview(data)
+    while view:
+        written = os.write(fd, view)
+        view = view[written:]
+
+
+def _read_exact(fd: int, n: int, deadline: float | None) -> bytes:
+    chunks, got = [], 0
+    while got < n:
+        if deadline is not None:
+            left = deadline - time.monotonic()
+            if left <= 0 or not select.select([fd], [], [], left)[0]:
+                raise WireTimeout("no answer in time")
+        chunk = os.read(fd, min(n - got, 1 << 20))
+        if not chunk:
+            raise WireError("pipe closed")
+        chunks.append(chunk)
+        got += len(chunk)
+    return b"".join(chunks)
+
+
+def read_message(fd: int, deadline: float | None = None) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    (size,) = struct.unpack(">I", _read_exact(fd, 4, deadline))
+    if size > MAX_HEADER:
+        raise WireError(f"header of {size} bytes")
+    try:
+        header = json.loads(_read_exact(fd, size, deadline))
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise WireError(f"malformed header: {exc}") from None
+    if not isinstance(header, dict):
+        raise WireError("header is not a JSON object")
+    arrays: dict[str, np.ndarray] = {}
+    for name in header.get("arrays", []):
+        (length,) = struct.unpack(">Q", _read_exact(fd, 8, deadline))
+        if length > MAX_ARRAY:
+            raise WireError(f"array {name!r} of {length} bytes")
+        try:
+            a = np.load(io.BytesIO(_read_exact(fd, length, deadline)), allow_pickle=False)
+        except ValueError as exc:
+            raise WireError(f"array {name!r} is not a plain .npy array: {exc}") from None
+        if a.dtype.kind not in "biuf":
+            raise WireError(f"array {name!r} has dtype {a.dtype}, not numeric")
+        arrays[str(name)] = a
+    return header, arrays
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Scenes and results
+
+
+def encode_scene(scene: Scene, prefix: str) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """The scene's JSON form without its vertices, and the vertex arrays (exact float64)."""
+    v = scene.vertices
+    head = scene_to_json(replace(scene, vertices=Vertices()))
+    arrays = {f"{prefix}position": v.position, f"{prefix}normal": v.normal, f"{prefix}color": v.color}
+    return head, arrays
+
+
+def decode_scene(head: dict[str, Any], arrays: dict[str, np.ndarray], prefix: str) -> Scene:
+    # gl_ranges=False: scenes with values GL rejects are sent as they are, for GL to reject
+    scene = scene_from_json(head, gl_ranges=False)
+    return replace(scene, vertices=Vertices(arrays[f"{prefix}position"], arrays[f"{prefix}normal"],
+                                            arrays[f"{prefix}color"]))
+
+
+def _plain(x: Any) -> Any:
+    if isinstance(x, dict):
+        return {str(k): _plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_plain(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, np.generic):
+        return x.item()
+    return x
+
+
+def encode_result(r: ProbeResult, prefix: str = "") -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    head: dict[str, Any] = {}
+    arrays: dict[str, np.ndarray] = {}
+    for f in fields(r):
+        value = getattr(r, f.name)
+        if f.name in ARRAY_FIELDS:
+            if value is not None:
+                arrays[prefix + f.name] = np.asarray(value)
+        else:
+            head[f.name] = _plain(value)
+    return head, arrays
+
+
+def decode_result(head: dict[str, Any], arrays: dict[str, np.ndarray], prefix: str = "") -> ProbeResult:
+    known = {f.name for f in fields(ProbeResult)} - set(ARRAY_FIELDS)
+    kwargs = {k: v for k, v in head.items() if k in known}
+    state = kwargs.get("state") or {}
+    if isinstance(state.get("lights"), dict):  # JSON turned the light indices into strings
+        state["lights"] = {int(k): v for k, v in state["lights"].items()}
+    for name in ARRAY_FIELDS:
+        a = arrays.get(prefix + name)
+        if a is not None:
+            kwargs[name] = a.astype(np.int64 if name in ("vertex_index", "polygon") else np.float64)
+    return ProbeResult(**kwargs)

@@ -1,0 +1,337 @@
+"""Backends in child processes: a crash, a hang or a lost context is a verdict on one scene, not on litmus.
+
+Parent side: ``WorkerBackend`` starts ``python -m conformance.backends.worker`` with the backend's
+environment (PYOPENGL_PLATFORM, GALLIUM_DRIVER, EGL_PLATFORM, ...) already set, so the child imports OpenGL
+under it. Requests and results travel over two pipes (wire.py: JSON headers + .npy arrays); the child's
+stdout and stderr go to a file whose tail is quoted when it dies.
+
+A batch goes over in one message and the child answers scene by scene, so when it dies or stops answering
+(``timeout_s`` without a result) the first unanswered scene is the suspect. It is then run alone in a fresh
+worker: if it fails again, the verdict is its own. If it passes alone, the earlier scenes of the batch left
+the context in a state that made it fail: the batch is bisected for the nearest earlier scene that, run
+just before it, makes it fail again, and the verdict says so. Then a fresh worker goes on with the next scene.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import importlib
+import inspect
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from typing import Any
+
+from conformance.backends.base import BackendUnavailable, ProbeResult
+from conformance.backends.registry import BackendSpec
+from conformance.backends.wire import (
+    WireError,
+    WireTimeout,
+    decode_result,
+    decode_scene,
+    encode_result,
+    encode_scene,
+    read_message,
+    write_message,
+)
+from oracle.scene import Scene
+
+METHODS = {"feedback": "feedback", "point": "point_probe", "image": "image"}
+STDERR_TAIL = 2000
+
+
+class _Failure(Exception):
+    def __init__(self, status: str, detail: str):
+        super().__init__(detail)
+        self.status = status
+        self.detail = detail
+
+
+class WorkerBackend:
+    """A Backend whose implementation runs in a child process that owns the GL context."""
+
+    def __init__(self, spec: BackendSpec, timeout_s: float = 60.0, start_timeout_s: float = 60.0):
+        self.spec = spec
+        self.name = spec.name
+        self.timeout_s = timeout_s
+        self.start_timeout_s = start_timeout_s
+        self.restarts = 0
+        self._proc: subprocess.Popen | None = None
+        self._info: dict[str, Any] | None = None
+        self._start()
+
+    # -- process management ------------------------------------------------------------------------------
+
+    def _start(self) -> None:
+        to_child_r, to_child_w = os.pipe()
+        from_child_r, from_child_w = os.pipe()
+        self._log = tempfile.TemporaryFile()  # noqa: SIM115 - lives as long as the worker
+        env = {**os.environ, **self.spec.env}
+        cmd = [sys.executable, "-m", "conformance.backends.worker", "--target", self.spec.target,
+               "--name", self.spec.name, "--fds", f"{to_child_r},{from_child_w}"]
+        self._proc = subprocess.Popen(cmd, env=env, pass_fds=(to_child_r, from_child_w), stdin=subprocess.DEVNULL,
+                                      stdout=self._log, stderr=self._log, start_new_session=True)
+        os.close(to_child_r)
+        os.close(from_child_w)
+        self._out, self._in = to_child_w, from_child_r
+        try:
+            head, _ = read_message(self._in, time.monotonic() + self.start_timeout_s)
+        except WireError as exc:
+            failure = self._died(exc)
+            self._kill()
+            raise BackendUnavailable(self.name, f"the worker did not start: {failure.detail}") from None
+        if head.get("type") == "unavailable":
+            self._kill()
+            raise BackendUnavailable(self.name, str(head.get("reason")))
+        if head.get("type") != "ready":
+            self._kill()
+            raise BackendUnavailable(self.name, f"the worker said {head!r} instead of 'ready'")
+
+    def _stderr_tail(self) -> str:
+        try:
+            self._log.seek(0, os.SEEK_END)
+            size = self._log.tell()
+            self._log.seek(max(0, size - STDERR_TAIL))
+            return self._log.read().decode(errors="replace").strip()
+        except (OSError, ValueError):
+            return ""
+
+    def _died(self, exc: Exception) -> _Failure:
+        """What happened to a worker that stopped answering: timeout (killed here) or crash (its exit)."""
+        proc = self._proc
+        assert proc is not None
+        if isinstance(exc, WireTimeout) and proc.poll() is None:
+            self._kill()
+            status, what = "timeout", f"no answer within {self.timeout_s:g} s; worker killed"
+        else:
+            try:
+                rc = proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self._kill()
+                rc = proc.returncode
+            if rc is not None and rc < 0:
+                what = f"worker killed by {signal.Signals(-rc).name}"
+            elif isinstance(exc, WireError) and str(exc) != "pipe closed":
+                what = f"worker sent malformed data ({exc}); exit status {rc}"
+            else:
+                what = f"worker exited with status {rc}"
+            status = "crash"
+        tail = self._stderr_tail()
+        return _Failure(status, what + (f"; stderr: {tail[-600:]}" if tail else ""))
+
+    def _kill(self) -> None:
+        proc = self._proc
+        if proc is not None and proc.poll() is None:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)  # its own session: the worker and anything it started
+            proc.wait()
+        for fd in (getattr(self, "_out", None), getattr(self, "_in", None)):
+            if fd is not None:
+                with contextlib.suppress(OSError):
+                    os.close(fd)
+        self._out = self._in = None
+        with contextlib.suppress(Exception):
+            self._log.close()
+
+    def _ensure(self) -> None:
+        if self._proc is None or self._proc.poll() is not None or self._out is None:
+            self._kill()
+            self.restarts += 1
+            self._start()
+
+    def close(self) -> None:
+        if self._proc is not None and self._proc.poll() is None and self._out is not None:
+            with contextlib.suppress(OSError):
+                write_message(self._out, {"op": "close"})
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                self._proc.wait(timeout=5)
+        self._kill()
+        self._proc = None
+
+    def __enter__(self) -> WorkerBackend:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __del__(self) -> None:
+        with contextlib.suppress(Exception):
+            self._kill()
+
+    # -- requests ---------------------------------------------------------------------------------------
+
+    def describe(self) -> dict[str, Any]:
+        if self._info is None:
+            self._ensure()
+            write_message(self._out, {"op": "describe"})
+            try:
+                head, _ = read_message(self._in, time.monotonic() + self.timeout_s)
+            except WireError as exc:
+                raise BackendUnavailable(self.name, f"describe failed: {self._died(exc).detail}") from None
+            self._info = head.get("info", {})
+        return dict(self._info)
+
+    def _round(self, probe: str, scenes: Sequence[Scene], opts: dict[str, Any]) -> tuple[list[ProbeResult],
+                                                                                           _Failure | None]:
+        """Send one batch; the results that came back, and how the worker failed, if it did."""
+        self._ensure()
+        heads, arrays = [], {}
+        for k, scene in enumerate(scenes):
+            head, arr = encode_scene(scene, f"s{k}.")
+            heads.append(head)
+            arrays.update(arr)
+        results: list[ProbeResult] = []
+        try:
+            write_message(self._out, {"op": "probe", "probe": probe, "opts": opts, "scenes": heads}, arrays)
+            while True:
+                head, arr = read_message(self._in, time.monotonic() + self.timeout_s)
+                kind = head.get("type")
+                if kind == "done" and len(results) == len(scenes):
+                    break
+                if kind == "lost":  # sent after the result of the scene that lost it: that scene is guilty
+                    self._died(WireError("pipe closed"))
+                    return results[:-1], _Failure("crash", f"context lost: {head.get('reason')}")
+                if kind != "result" or head.get("k") != len(results) or len(results) >= len(scenes):
+                    raise WireError(f"unexpected message {str(head)[:200]}")
+                results.append(decode_result(head["result"], arr))
+        except (WireError, BrokenPipeError, ValueError, TypeError) as exc:
+            if not isinstance(exc, WireError):
+                exc = WireError(f"{type(exc).__name__}: {exc}")
+            return results, self._died(exc)
+        return results, None
+
+    def _fails(self, probe: str, scenes: Sequence[Scene], opts: dict[str, Any]) -> _Failure | None:
+        got, failure = self._round(probe, scenes, opts)
+        return failure if failure is not None and len(got) == len(scenes) - 1 else None
+
+    def _attribute(self, probe: str, batch: Sequence[Scene], k: int, opts: dict[str, Any],
+                   failure: _Failure, offset: int = 0) -> ProbeResult:
+        """The verdict for batch[k], the first scene without an answer when the worker failed (``offset``:
+        batch[0]'s index among the scenes the caller passed, for the message)."""
+        again = self._fails(probe, [batch[k]], opts)
+        if again is not None:
+            return ProbeResult(again.status, probe, detail=f"{again.detail} (reproduced alone in a fresh worker)")
+        lo, hi = 0, k  # batch[lo..k] fails, batch[hi..k] (k alone) passes
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if self._fails(probe, batch[mid:k + 1], opts) is not None:
+                lo = mid
+            else:
+                hi = mid
+        return ProbeResult(failure.status, probe,
+                           detail=f"{failure.detail} (alone it passes; it fails when scene {offset + lo} ran "
+                                  "before it in the same context)")
+
+    def _run(self, probe: str, scenes: Sequence[Scene], opts: dict[str, Any]) -> list[ProbeResult]:
+        scenes = list(scenes)
+        results: list[ProbeResult] = []
+        while len(results) < len(scenes):
+            start = len(results)
+            try:
+                got, failure = self._round(probe, scenes[start:], opts)
+                results += got
+                if failure is not None:
+                    k = len(results)
+                    results.append(self._attribute(probe, scenes[start:], k - start, opts, failure, start))
+            except BackendUnavailable as exc:  # it will not even restart: every scene left says why
+                results += [ProbeResult("error", probe, detail=f"worker could not be restarted: {exc.reason}")
+                            for _ in scenes[len(results):]]
+        return results
+
+    def feedback(self, scenes: Sequence[Scene], **opts: Any) -> list[ProbeResult]:
+        return self._run("feedback", scenes, opts)
+
+    def point_probe(self, scenes: Sequence[Scene]) -> list[ProbeResult]:
+        return self._run("point", scenes, {})
+
+    def image(self, scenes: Sequence[Scene], size: tuple[int, int] | None = None) -> list[ProbeResult]:
+        return self._run("image", scenes, {"size": list(size) if size else None})
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Child side
+
+
+def build(target: str, name: str) -> Any:
+    """Import ``module:Class`` and build it; a GL context class (no ``feedback``) is wrapped in GLBackend."""
+    module_name, _, cls_name = target.partition(":")
+    try:
+        module = importlib.import_module(module_name)
+        cls = getattr(module, cls_name)
+    except (ImportError, AttributeError) as exc:
+        raise BackendUnavailable(name, f"cannot import {target}: {exc}") from None
+    params = inspect.signature(cls).parameters
+    obj = cls(name=name) if "name" in params else cls()
+    if hasattr(obj, "feedback"):
+        return obj
+    from conformance.backends.glrun import GLBackend  # only now: the context has loaded its platform
+
+    return GLBackend(obj, name)
+
+
+def _serve(backend: Any, fd_in: int, fd_out: int) -> None:
+    while True:
+        try:
+            head, arrays = read_message(fd_in)
+        except WireError:
+            return
+        op = head.get("op")
+        if op == "close":
+            backend.close()
+            return
+        if op == "describe":
+            write_message(fd_out, {"type": "describe", "info": backend.describe()})
+            continue
+        probe = head.get("probe")
+        method = getattr(backend, METHODS.get(probe, ""), None)
+        opts = head.get("opts") or {}
+        if opts.get("size") is not None:
+            opts["size"] = tuple(opts["size"])
+        for k, scene_head in enumerate(head.get("scenes", [])):
+            try:
+                scene = decode_scene(scene_head, arrays, f"s{k}.")
+                if method is None:
+                    result = ProbeResult("unsupported", probe if probe in METHODS else "feedback",
+                                         detail=f"unknown probe {probe!r}")
+                else:
+                    result = method([scene], **opts)[0]
+            except Exception as exc:  # the backend's own failure is a verdict on this scene
+                result = ProbeResult("error", probe, detail=f"{type(exc).__name__}: {exc}")
+            rh, ra = encode_result(result)
+            write_message(fd_out, {"type": "result", "k": k, "result": rh}, ra)
+            lost = getattr(backend, "context_lost", None)
+            reason = lost() if callable(lost) else None
+            if reason:
+                write_message(fd_out, {"type": "lost", "reason": reason})
+                return
+        write_message(fd_out, {"type": "done"})
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description="litmus backend worker (started by litmus, not by hand)")
+    parser.add_argument("--target", required=True)
+    parser.add_argument("--name", required=True)
+    parser.add_argument("--fds", required=True)
+    args = parser.parse_args(argv)
+    fd_in, fd_out = (int(x) for x in args.fds.split(","))
+    os.dup2(2, 1)  # whatever a GL library prints goes to the log, never into litmus's pipe
+    try:
+        backend = build(args.target, args.name)
+    except BackendUnavailable as exc:
+        write_message(fd_out, {"type": "unavailable", "reason": exc.reason})
+        return 0
+    except Exception as exc:
+        write_message(fd_out, {"type": "unavailable", "reason": f"{type(exc).__name__}: {exc}"})
+        return 0
+    write_message(fd_out, {"type": "ready"})
+    _serve(backend, fd_in, fd_out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
