@@ -31,6 +31,18 @@ class EGLContext:
             raise BackendUnavailable(name, f"cannot load {self.library}: {exc}") from None
         self.egl = EGL
         self.name = name
+        try:
+            self._create()
+        except BackendUnavailable:
+            raise
+        except Exception as exc:  # PyOpenGL's EGLError: name the call and the EGL error, not the repr
+            op = getattr(getattr(exc, "baseOperation", None), "__name__", "an EGL call")
+            err = getattr(exc, "err", exc)
+            raise BackendUnavailable(name, f"{op} failed: {getattr(err, 'name', err)} "
+                                     f"(EGL_PLATFORM={os.environ.get('EGL_PLATFORM', '')!r})") from None
+
+    def _create(self) -> None:
+        EGL = self.egl
         self.display = EGL.eglGetDisplay(EGL.EGL_DEFAULT_DISPLAY)
         if not self.display:
             self._fail("eglGetDisplay(EGL_DEFAULT_DISPLAY) returned no display")

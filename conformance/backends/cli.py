@@ -1,0 +1,99 @@
+"""``litmus backends`` and ``litmus probe``: added to the main parser by conformance/cli.py."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+from conformance.backends.registry import DEFAULT_BACKEND
+
+
+def add_subcommands(subparsers: Any) -> None:
+    p = subparsers.add_parser("backends", help="list GL backends, whether each runs here (and why not), GL strings")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.add_argument("--extensions", action="store_true", help="also print each backend's extension list")
+    p.set_defaults(func=_cmd_backends)
+
+    p = subparsers.add_parser("probe", help="run one probe on a scene; print its colours and the oracle's as JSON")
+    p.add_argument("scene", help="scene JSON file ('-' for standard input)")
+    p.add_argument("--backend", default=DEFAULT_BACKEND,
+                   help="built-in name, litmus.backends entry point or package.module:Class "
+                   f"(default {DEFAULT_BACKEND})")
+    p.add_argument("--probe", choices=("feedback", "point", "image"), default="point")
+    p.add_argument("--size", type=int, nargs=2, metavar=("W", "H"), help="image size (default: the viewport's)")
+    p.add_argument("--timeout", type=float, default=60.0, help="seconds per scene before a hang is a verdict")
+    p.add_argument("--c", action="store_true", help="also print the probe's GL calls as C")
+    p.set_defaults(func=_cmd_probe)
+
+
+def _cmd_backends(args: argparse.Namespace) -> int:
+    from conformance.backends import list_backends
+
+    listed = list_backends()
+    if not args.extensions:
+        for entry in listed:
+            entry["info"].pop("extensions", None)
+    if args.json:
+        json.dump(listed, sys.stdout, indent=1)
+        sys.stdout.write("\n")
+        return 0
+    for entry in listed:
+        mark = "yes" if entry["available"] else "no "
+        print(f"{entry['name']:<16} {mark}  {entry['description']}")
+        info = entry["info"]
+        if entry["available"]:
+            print(f"{'':<21}{info.get('vendor', '')} | {info.get('renderer', '')} | {info.get('version', '')}"
+                  f" | GL_MAX_LIGHTS {info.get('max_lights')}")
+            for ext in info.get("extensions", []):
+                print(f"{'':<23}{ext}")
+        else:
+            print(f"{'':<21}not available: {entry['reason']}")
+    return 0
+
+
+def _cmd_probe(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from conformance.backends import BackendUnavailable, open_backend
+    from conformance.backends.oracle_backend import OracleBackend
+    from conformance.backends.probes import feedback_calls, image_calls, point_calls
+    from conformance.cli import _load_scene_file
+    from conformance.glcalls import to_c
+
+    scene = _load_scene_file(args.scene)
+    try:
+        backend = open_backend(args.backend, timeout_s=args.timeout)
+    except (BackendUnavailable, ValueError) as exc:
+        print(f"litmus: {exc}", file=sys.stderr)
+        return 2
+    size = tuple(args.size) if args.size else None
+    try:
+        run = {"feedback": lambda b: b.feedback([scene]), "point": lambda b: b.point_probe([scene]),
+               "image": lambda b: b.image([scene], size)}[args.probe]
+        result = run(backend)[0]
+    finally:
+        backend.close()
+    expected = run(OracleBackend())[0]
+
+    def plain(a: np.ndarray | None) -> Any:
+        return None if a is None else np.asarray(a).tolist()
+
+    out: dict[str, Any] = {"backend": args.backend, "probe": args.probe, "status": result.status,
+                           "detail": result.detail, "gl_errors": result.gl_errors}
+    if args.probe == "image":
+        out["image"], out["oracle"] = plain(result.image), plain(expected.image)
+    else:
+        out["colors"], out["oracle"] = plain(result.colors), plain(expected.colors)
+    if args.probe == "feedback":
+        out["vertex_index"], out["window"] = plain(result.vertex_index), plain(result.window)
+        out["oracle_vertex_index"] = plain(expected.vertex_index)
+    out["state"] = result.state
+    if args.c:
+        calls = {"feedback": lambda: feedback_calls(scene)[0], "point": lambda: point_calls(scene),
+                 "image": lambda: image_calls(scene, size)}[args.probe]()
+        out["c"] = to_c(calls, f"litmus_{args.probe}_probe")
+    json.dump(out, sys.stdout, indent=1)
+    sys.stdout.write("\n")
+    return 0 if result.status in ("ok", "gl-error") else 1
