@@ -112,8 +112,11 @@ def _both(m: Material) -> Materials:
 
 @st.composite
 def emission(draw: st.DrawFn) -> Scene:
+    """Emission alone, or beside an attenuated spotlight: neither attenuation nor spot may touch it."""
     mat = _material(draw, ("emission", "ambient"), lo=-0.5, hi=1.5)
-    return draw(points_scene(material=_both(mat), light_model=LightModel(ambient=draw(color()))))
+    lights = draw(st.one_of(st.just(()), st.tuples(light(0, positional=True, attenuation=True, spot=True,
+                                                         colors=("diffuse",)))))
+    return draw(points_scene(lights, material=_both(mat), light_model=LightModel(ambient=draw(color()))))
 
 
 @st.composite
@@ -137,7 +140,7 @@ def diffuse(draw: st.DrawFn) -> Scene:
 
 @st.composite
 def specular_exponent(draw: st.DrawFn, local_viewer: bool = False) -> Scene:
-    lights = (draw(light(0, colors=("diffuse", "specular"))),)
+    lights = (draw(light(0, attenuation=draw(st.booleans()), colors=("diffuse", "specular"))),)
     mat = _material(draw, ("diffuse", "specular"), shininess=True)
     scene = draw(points_scene(lights, z_min=-0.2, material=_both(mat), light_model=LightModel(
         local_viewer=local_viewer)))
@@ -334,3 +337,25 @@ FEATURE_STRATEGIES: dict[str, Callable[[], st.SearchStrategy[Scene]]] = {
     "alpha_clamp": alpha_clamp,
     "vertex_w": vertex_w,
 }
+
+
+@st.composite
+def shaded_triangles(draw: st.DrawFn) -> Scene:
+    """Large triangles straight on to the viewer (orthographic, so Gouraud is plain barycentric), smooth or
+    flat, each vertex with its own normal so the colours differ across the triangle."""
+    n_tri = draw(st.integers(1, 2))
+    c = f32(-0.95, 0.95)
+    pos, normals = [], []
+    for _ in range(n_tri):
+        tri = [(draw(c), draw(c), 0.0, 1.0) for _ in range(3)]
+        pos += tri
+        normals += [draw(unit_vector(0.2)) for _ in range(3)]
+    lt = draw(light(0, colors=("diffuse", "specular")))
+    lt = replace(lt, modelview=(1.0, 0, 0, 0, 0, 1.0, 0, 0, 0, 0, 1.0, 0, 0, 0, 0, 1.0))
+    mat = _material(draw, ("diffuse", "specular"), shininess=True)
+    primitive = draw(st.sampled_from(["triangles", "triangle_strip", "triangle_fan"])) if n_tri == 2 else "triangles"
+    if primitive != "triangles":
+        pos, normals = pos[:4], normals[:4]
+    return Scene(lights=(lt,), material=_both(mat), primitive=primitive, viewport=(0, 0, 48, 48),
+                 shade_model=draw(st.sampled_from(["smooth", "flat"])),
+                 light_model=LightModel(two_side=draw(st.booleans())), vertices=Vertices(pos, normals))

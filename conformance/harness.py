@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from conformance.judge import Judgement, Status, judge_vertices, oracle_shading
+from conformance.judge import Judgement, PixelJudgement, Status, judge_image, judge_vertices, oracle_shading
 from oracle.scene import Scene, scene_to_json
 
 VERTEX_PROBES = ("feedback", "point")
@@ -66,6 +66,7 @@ class Session:
         self.crashes: dict[str, int] = {}
         self.failure_records: dict[str, int] = {}
         self.started = time.time()
+        self._image_count = 0
 
     @property
     def backend(self):  # -> Backend | None
@@ -105,6 +106,32 @@ class Session:
             self.crashes[probe] = self.crashes.get(probe, 0) + 1
         return result
 
+    def save_images(self, judgement: PixelJudgement, observed: np.ndarray) -> dict[str, str]:
+        """Expected, observed, |difference| / limit and the judged mask as PNGs beside the results."""
+        if self.recorder.path is None:
+            return {}
+        from PIL import Image
+
+        folder = self.recorder.path.parent / "images"
+        folder.mkdir(exist_ok=True)
+        self._image_count += 1
+        stem = f"{self.recorder.path.stem}-{self._image_count}"
+        ratio = np.abs(np.asarray(observed) - judgement.expected_image) / np.where(
+            judgement.tolerance_image > 0, judgement.tolerance_image, 1.0)
+        ratio = np.where(judgement.judged_mask[..., None], ratio, 0.0).max(axis=-1)
+        pictures = {
+            "expected": _to_8bit(judgement.expected_image),
+            "observed": _to_8bit(observed),
+            "ratio": np.repeat((np.clip(ratio / 2.0, 0.0, 1.0) * 255).astype(np.uint8)[..., None], 3, axis=-1),
+            "mask": np.repeat((judgement.judged_mask * 255).astype(np.uint8)[..., None], 3, axis=-1),
+        }
+        out = {}
+        for name, pixels in pictures.items():
+            path = folder / f"{stem}-{name}.png"
+            Image.fromarray(pixels[::-1]).save(path)  # GL rows are bottom-up
+            out[name] = f"images/{path.name}"
+        return out
+
     def close(self) -> None:
         if self._backend is not None:
             self._backend.close()
@@ -139,6 +166,53 @@ class Check:
             raise AssertionError(failure_message(self.feature, self.session.backend_name, scene, failing))
         return judgements
 
+    def check_image(self, scene: Scene, size: tuple[int, int] | None = None) -> PixelJudgement | None:
+        """Render the scene's triangles and judge the interior pixels; raise AssertionError on failure."""
+        __tracebackhide__ = True
+        if "image" not in self.session.probes:
+            return None
+        result = self.session.run_probe("image", scene, size=size)
+        judgement = judge_image(scene, result, oracle_shading(scene))
+        self._record(scene, judgement, result)
+        _target(judgement)
+        if judgement.status >= Status.FAIL:
+            raise AssertionError(failure_message(self.feature, self.session.backend_name, scene, [judgement]))
+        return judgement
+
+    def check_state(self, scene: Scene, expected: dict[str, Any], *, rel: float = 1e-5, abs_: float = 1e-6,
+                    errors: Sequence[tuple[str, str]] = ()) -> Any:
+        """Compare what GL reports back (state paths like ``lights.0.position``) and the GL errors it raised.
+
+        ``errors``: (fragment of the call's text, GL error name) pairs that must each appear; any other GL
+        error is a failure. Numbers match within ``abs_ + rel * |expected|``.
+        """
+        __tracebackhide__ = True
+        result = self.session.run_probe("point", scene)
+        if result.status not in ("ok", "gl-error"):
+            judgement = Judgement(_status(result.status), "state", detail=result.detail)
+            self._record(scene, judgement, result)
+            raise AssertionError(failure_message(self.feature, self.session.backend_name, scene, [judgement]))
+        problems = []
+        for path, want in expected.items():
+            got = _lookup(result.state, path)
+            if not _matches(got, want, rel, abs_):
+                problems.append(f"{path}: GL reports {got!r}, expected {want!r}")
+        seen = [(e.get("call", ""), e.get("error", "")) for e in result.gl_errors]
+        for fragment, error in errors:
+            if not any(fragment in call and error == err for call, err in seen):
+                problems.append(f"expected {error} from a call containing {fragment!r}; GL raised {seen or 'nothing'}")
+        for call, err in seen:
+            if not any(f in call and e == err for f, e in errors):
+                problems.append(f"unexpected {err} from {call}")
+        status = Status.FAIL if problems else Status.PASS
+        judgement = Judgement(status, "state", vertices=len(expected) + len(errors), failed=len(problems),
+                              rule=f"state: |GL - expected| <= {abs_:g} + {rel:g} |expected|; GL errors exactly "
+                              "those expected", detail="; ".join(problems))
+        self._record(scene, judgement, result)
+        if problems:
+            raise AssertionError(failure_message(self.feature, self.session.backend_name, scene, [judgement]))
+        return result
+
     def _record(self, scene: Scene, judgement: Judgement, result: Any) -> None:
         record: dict[str, Any] = {"type": "case", "feature": self.feature, "test": self.test,
                                   "backend": self.session.backend_name, **judgement.as_dict()}
@@ -150,6 +224,8 @@ class Check:
                 record["mismatches"] = record["mismatches"][:2]
             record["scene"] = scene_to_json(scene)
             record["gl_errors"] = getattr(result, "gl_errors", [])
+            if isinstance(judgement, PixelJudgement) and judgement.expected_image is not None:
+                record["images"] = self.session.save_images(judgement, result.image)
         self.session.recorder.write(record)
 
 
@@ -163,6 +239,35 @@ def _target(judgement: Judgement) -> None:
         target(judgement.worst_ratio, label=f"{judgement.probe}: error / tolerance")
 
 
+def _status(label: str) -> Status:
+    return {"error": Status.CRASH}.get(label) or Status.from_label(label)
+
+
+def _lookup(state: Any, path: str) -> Any:
+    node = state
+    for part in path.split("."):
+        if isinstance(node, dict):
+            node = node.get(part, node.get(int(part)) if part.isdigit() else None)
+        else:
+            return None
+    return node
+
+
+def _matches(got: Any, want: Any, rel: float, abs_: float) -> bool:
+    if isinstance(want, (bool, str)) or want is None:
+        return got == want
+    try:
+        g = np.asarray(got, dtype=np.float64)
+        w = np.asarray(want, dtype=np.float64)
+    except (TypeError, ValueError):
+        return False
+    return g.shape == w.shape and bool(np.all(np.abs(g - w) <= abs_ + rel * np.abs(w)))
+
+
+def _to_8bit(image: np.ndarray) -> np.ndarray:
+    return (np.clip(np.asarray(image, dtype=np.float64), 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+
+
 def failure_message(feature: str, backend: str, scene: Scene, judgements: Sequence[Judgement]) -> str:
     """numpy.testing-style text: the rule, how many mismatched, the worst, then the vertices and the scene."""
     lines = []
@@ -174,8 +279,10 @@ def failure_message(feature: str, backend: str, scene: Scene, judgements: Sequen
             continue
         lines.append(f"  tolerance: {j.rule}")
         pct = 100.0 * j.failed / max(j.vertices, 1)
-        lines.append(f"  Mismatched vertices: {j.failed} / {j.vertices} ({pct:.3g}%)")
-        lines.append(f"  Max |error| / tolerance: {j.worst_ratio:.4g}")
+        unit = {"state": "values", "image": "pixels"}.get(j.probe, "vertices")
+        lines.append(f"  Mismatched {unit}: {j.failed} / {j.vertices} ({pct:.3g}%)")
+        if j.probe != "state":
+            lines.append(f"  Max |error| / tolerance: {j.worst_ratio:.4g}")
         for m in j.mismatches[:6]:
             if m.reason:
                 continue

@@ -195,3 +195,97 @@ def _reasons(shading: Shading, index: np.ndarray, unsure_face: np.ndarray) -> li
             why.append("polygon nearly edge-on (front or back colour)")
         out.append(", ".join(why))
     return out
+
+
+PIXEL_RULE = (
+    "interior pixels only (centre >= 1 pixel inside every edge of exactly one triangle); per pixel and channel "
+    "L = 1/255 (one step of an 8-bit channel, rounding or truncation) + T (the largest vertex tolerance of the "
+    "triangle) + |grad c| * 1/8 pixel (vertex snapping); limit 1: no pixel beyond 2 L; limit 2: at most "
+    "0.5% of judged pixels (and at least 1) beyond L"
+)
+PIXEL_COUNT_FRACTION = 0.005
+SNAP_PIXELS = 0.125
+
+
+@dataclass
+class PixelJudgement(Judgement):
+    expected_image: np.ndarray | None = None
+    tolerance_image: np.ndarray | None = None
+    judged_mask: np.ndarray | None = None
+    worst_pixel: tuple[int, int] | None = None
+
+    def as_dict(self) -> dict[str, Any]:
+        out = super().as_dict()
+        for key in ("expected_image", "tolerance_image", "judged_mask"):
+            out.pop(key, None)
+        return out
+
+
+def expected_image(scene: Scene, width: int, height: int, shading: Shading | None = None):
+    """(expected (H, W, 4), per-pixel limit L (H, W, 4), judged mask (H, W)) for an 8-bit framebuffer."""
+    from oracle.raster import predict_pixels, provoking_vertex, screen_gradient, triangles
+
+    shading = shading or oracle_shading(scene)
+    pred = predict_pixels(scene, width, height)
+    tris = triangles(scene.primitive, len(scene.vertices))
+    two_side = scene.light_model.two_side
+    colors, tols = {}, {}
+    for f in ("front", "back"):
+        c, b, _, _ = _expected(shading.face(f), with_secondary=True)
+        colors[f] = np.clip(c, 0.0, 1.0)  # the colour sum is clamped before an 8-bit buffer stores it
+        tols[f] = FLOOR + b
+    exp = np.zeros((height, width, 4))
+    lim = np.zeros((height, width, 4))
+    flagged = shading.ambiguous | shading.undefined_any
+    mask = pred.mask.copy()
+    for t, tri in enumerate(tris):
+        sel = pred.triangle == t
+        if not sel.any():
+            continue
+        face = "back" if (two_side and pred.back_facing[t]) else "front"
+        idx = np.array(tri)
+        if flagged[idx].any():  # an ambiguous vertex colours the whole triangle: not judged here
+            mask[pred.y[sel], pred.x[sel]] = False
+            continue
+        vc, vt = colors[face][idx], tols[face][idx]
+        if scene.shade_model == "flat":
+            pv = provoking_vertex(scene.primitive, t, tri)
+            value = np.broadcast_to(colors[face][pv], (sel.sum(), 4))
+            grad = np.zeros(4)
+        else:
+            value = pred.weights[sel] @ vc
+            grad = screen_gradient(pred.window[idx], vc)
+        exp[pred.y[sel], pred.x[sel]] = value
+        lim[pred.y[sel], pred.x[sel]] = 1.0 / 255.0 + vt.max(axis=0) + grad * SNAP_PIXELS
+    return exp, lim, mask
+
+
+def judge_image(scene: Scene, result: Any, shading: Shading | None = None) -> PixelJudgement:
+    """Judge an 8-bit image probe against the interpolated oracle colours with the two limits of PIXEL_RULE."""
+    if result.status != "ok":
+        return PixelJudgement(_RESULT_STATUS.get(result.status, Status.CRASH), "image", rule=PIXEL_RULE,
+                              detail=result.detail or "")
+    observed = np.asarray(result.image, dtype=np.float64)
+    height, width = observed.shape[:2]
+    exp, lim, mask = expected_image(scene, width, height, shading)
+    judged = int(mask.sum())
+    if judged == 0:
+        return PixelJudgement(Status.UNSUPPORTED, "image", rule=PIXEL_RULE,
+                              detail="no interior pixel to judge: every triangle too small, overlapping or flagged",
+                              judged_mask=mask)
+    diff = np.abs(observed - exp)
+    ratio = np.where(mask[..., None], diff / np.where(lim > 0, lim, 1.0), 0.0).max(axis=-1)
+    over_hard = int((ratio > 2.0).sum())
+    over_soft = int((ratio > 1.0).sum())
+    allowed_soft = max(1, int(PIXEL_COUNT_FRACTION * judged))
+    failed = over_hard > 0 or over_soft > allowed_soft
+    wy, wx = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    detail = (f"{judged} pixels judged; {over_soft} beyond L (allowed {allowed_soft}), {over_hard} beyond 2 L; "
+              f"worst at x={wx}, y={wy}: expected {_rgba(exp[wy, wx])}, observed {_rgba(observed[wy, wx])}")
+    return PixelJudgement(Status.FAIL if failed else Status.PASS, "image", vertices=judged, failed=over_soft,
+                          worst_ratio=float(ratio.max()), rule=PIXEL_RULE, detail=detail, expected_image=exp,
+                          tolerance_image=lim, judged_mask=mask, worst_pixel=(int(wx), int(wy)))
+
+
+def _rgba(v: np.ndarray) -> str:
+    return "(" + ", ".join(f"{x:.4f}" for x in v) + ")"

@@ -39,6 +39,10 @@ FEATURES: dict[str, str] = {
     "gl_errors": "GL_INVALID_VALUE / GL_INVALID_ENUM, and erroneous calls leave state unchanged",
 }
 PROBES = ("feedback", "point", "image")
+# Seconds hypothesis may spend shrinking one failure, per profile. Each new lighting state costs a GL
+# implementation a shader compile (llvmpipe: tens of milliseconds), so hypothesis's own 300 s would let two
+# failing features take most of a CI run; the scene found by then is already short.
+SHRINK_SECONDS = {"dev": 30, "ci": 30, "thorough": 300}
 DEFAULT_BACKEND = "osmesa-llvmpipe"
 
 
@@ -55,6 +59,7 @@ def _register_profiles() -> None:
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
+    _register_profiles()  # before hypothesis's own pytest_configure loads --hypothesis-profile
     group = parser.getgroup("litmus", "litmus conformance suite")
     group.addoption("--backend", default=None, help=f"GL implementation to test (default {DEFAULT_BACKEND}); "
                     "a built-in name, package.module:Class, or a litmus.backends entry point")
@@ -67,7 +72,11 @@ def pytest_addoption(parser: pytest.Parser) -> None:
 
 
 def pytest_configure(config: pytest.Config) -> None:
-    _register_profiles()
+    profile = config.getoption("hypothesis_profile", None) or "default"
+    from hypothesis.internal.conjecture import engine  # no public setting for this limit exists
+
+    if hasattr(engine, "MAX_SHRINKING_SECONDS") and profile in SHRINK_SECONDS:
+        engine.MAX_SHRINKING_SECONDS = SHRINK_SECONDS[profile]
     for name, description in FEATURES.items():
         config.addinivalue_line("markers", f"{name}: litmus feature: {description}")
 
