@@ -7,6 +7,7 @@ from __future__ import annotations
 import pytest
 from hypothesis import example, given
 
+from conformance.expectations import deviation_scene
 from conformance.feature_scenes import VIEW, specular_exponent
 from oracle.scene import Light, Material, Materials, Scene, Vertices
 
@@ -23,6 +24,7 @@ pytestmark = pytest.mark.specular_exponent
         vertices=Vertices([(0.0, 0.0, 0.0, 1.0)]),
     )
 )
+@example(scene=deviation_scene('shininess-0-attenuated-specular'))  # a deviation found in Mesa 22.3 (llvmpipe)
 @given(scene=specular_exponent())
 def test_specular_exponent(litmus, scene: Scene) -> None:
     litmus.check(scene)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 from hypothesis import example, given
 
+from conformance.expectations import deviation_scene
 from conformance.feature_scenes import VIEW, vertex_w
 from oracle.scene import Light, LightModel, Scene, Vertices
 
@@ -21,6 +22,7 @@ pytestmark = pytest.mark.vertex_w
         vertices=Vertices([(0.5, 0.0, 0.0, 0.5)]),
     )
 )
+@example(scene=deviation_scene('vertex-w-not-divided'))  # a deviation found in Mesa 22.3 (llvmpipe)
 @given(scene=vertex_w())
 def test_vertex_w(litmus, scene: Scene) -> None:
     litmus.check(scene)

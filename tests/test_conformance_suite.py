@@ -1,0 +1,88 @@
+"""The conformance suite end to end: the oracle passes everything, each deliberately wrong implementation
+is caught by the feature that owns the defect, real Mesa passes what it implements right and still shows
+the deviations litmus found in it, and the report carries the failing scene."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from conformance.backends import open_backend
+from conformance.expectations import load_expectations
+from conformance.judge import Status, judge_vertices, oracle_shading
+from conformance.plugin import FEATURES
+from oracle.scene import scene_from_json
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def litmus_run(tmp_path: Path, *args: str) -> tuple[int, dict, str]:
+    report = tmp_path / "report"
+    proc = subprocess.run([sys.executable, "-m", "conformance.cli", "run", "--profile", "ci", "--report",
+                           str(report), *args], cwd=ROOT, capture_output=True, text=True, timeout=900)
+    results = json.loads((report / "results.json").read_text())
+    return proc.returncode, results, proc.stdout + proc.stderr
+
+
+def statuses_by_feature(results: dict) -> dict[str, set[str]]:
+    out: dict[str, set[str]] = {}
+    for case in results["cases"]:
+        out.setdefault(case["feature"], set()).add(case["status"])
+    return out
+
+
+def test_oracle_backend_passes_every_feature(tmp_path: Path) -> None:
+    code, results, log = litmus_run(tmp_path, "--backend", "oracle")
+    assert code == 0, log[-3000:]
+    by_feature = statuses_by_feature(results)
+    assert set(by_feature) == set(FEATURES), "every feature must have run"
+    failing = {f: s for f, s in by_feature.items() if s & {"fail", "crash", "timeout", "gl-error"}}
+    assert not failing
+    assert (tmp_path / "report" / "index.html").is_file()
+
+
+@pytest.mark.parametrize(("defect", "feature"), [
+    ("PhongInsteadOfBlinn", "specular_exponent"),
+    ("NoSpotExponent", "spot_exponent_direction"),
+    ("AttenuatedEmission", "emission"),
+])
+def test_deliberate_defect_is_caught_by_its_feature(tmp_path: Path, defect: str, feature: str) -> None:
+    code, results, log = litmus_run(tmp_path, "--backend", f"tests.broken_backends:{defect}", "--features", feature)
+    assert code == 1, log[-3000:]
+    fails = [c for c in results["cases"] if c["status"] == "fail"]
+    assert fails and all(c["feature"] == feature for c in fails)
+    worst = max(fails, key=lambda c: c["worst_ratio"])
+    assert worst["worst_ratio"] > 1.0 and worst["mismatches"]
+    html = (tmp_path / "report" / "index.html").read_text()
+    assert f'id="{feature}"' in html and "C that reproduces it" in html
+    shown = next(c for c in fails if (tmp_path / "report" / "scenes" / f"case-{results['cases'].index(c)}.json")
+                 .is_file())
+    saved = json.loads((tmp_path / "report" / "scenes" / f"case-{results['cases'].index(shown)}.json").read_text())
+    assert saved == shown["scene"]  # the replayable scene is the failing one
+
+
+def test_llvmpipe_passes_the_features_it_implements_right(tmp_path: Path) -> None:
+    features = "diffuse,spot_cutoff,two_sided,light_transform,state_queries,gl_errors,shading_interpolation"
+    code, results, log = litmus_run(tmp_path, "--backend", "osmesa-llvmpipe", "--features", features)
+    assert code == 0, log[-3000:]
+    assert set(statuses_by_feature(results)) == set(features.split(","))
+
+
+@pytest.mark.parametrize("deviation", load_expectations("osmesa-llvmpipe")["deviations"], ids=lambda d: d["name"])
+def test_known_mesa_deviation_is_still_reported(deviation: dict) -> None:
+    """Each documented Mesa deviation must still fail, on both vertex probes (and is explained in the file)."""
+    scene = scene_from_json(deviation["scene"])
+    shading = oracle_shading(scene)
+    backend = open_backend("osmesa-llvmpipe")
+    try:
+        for probe in (backend.feedback, backend.point_probe):
+            judgement = judge_vertices(scene, probe([scene])[0], shading)
+            assert judgement.status == Status.FAIL, (deviation["name"], judgement.as_dict())
+            assert judgement.worst_ratio > 10.0
+    finally:
+        backend.close()
+    assert deviation["feature"] in FEATURES and deviation["cause"]
