@@ -182,8 +182,9 @@ def judge_vertices(scene: Scene, result: Any, shading: Shading | None = None) ->
         for m in np.flatnonzero(bad)[:MAX_MISMATCHES_KEPT]
     ]
     status = Status.FAIL if failed.any() else Status.AMBIGUOUS if ambiguous.any() else Status.PASS
+    judged = worst[~ambiguous]
     return Judgement(status, probe, vertices=len(index), failed=int(failed.sum()), ambiguous=int(ambiguous.sum()),
-                     worst_ratio=float(worst.max()) if len(worst) else 0.0, mismatches=mismatches)
+                     worst_ratio=float(judged.max()) if len(judged) else 0.0, mismatches=mismatches)
 
 
 def _reasons(shading: Shading, index: np.ndarray, unsure_face: np.ndarray) -> list[str]:

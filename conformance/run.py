@@ -51,7 +51,7 @@ def run_command(args: argparse.Namespace) -> int:
     report_dir.mkdir(parents=True, exist_ok=True)
     for old in report_dir.glob("results*.jsonl"):
         old.unlink()
-    command = ["litmus", *sys.argv[2:]] if sys.argv[1:2] == ["run"] else ["litmus", "run"]
+    command = ["litmus", "run", *sys.argv[2:]] if sys.argv[1:2] == ["run"] else ["litmus", "run"]
     (report_dir / "run.json").write_text(json.dumps({
         "backend": args.backend, "profile": args.profile, "features": features or list(FEATURES),
         "probes": args.probe or list(PROBES), "command": " ".join(shlex.quote(c) for c in command),

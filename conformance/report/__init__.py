@@ -74,8 +74,14 @@ def write_report(report_dir: Path, wall_s: float | None = None) -> str:
             continue
         c["id"] = f"case-{k}"
         failures_by_feature[c["feature"]].append(c)
+    last_failure = {}
+    for c in cases:  # hypothesis replays the minimal failing example last: that record is the minimal scene
+        if c["status"] == "fail" and "scene" in c:
+            last_failure[(c["test"], c["probe"])] = c["id"]
+    for c in cases:
+        c["minimal"] = last_failure.get((c.get("test"), c.get("probe"))) == c.get("id")
     for items in failures_by_feature.values():
-        items.sort(key=lambda c: (-Status.from_label(c["status"]), -(c.get("worst_ratio") or 0.0)))
+        items.sort(key=lambda c: (not c["minimal"], -Status.from_label(c["status"]), -(c.get("worst_ratio") or 0.0)))
         for c in items[:MAX_FAILURES_SHOWN]:
             scenes_dir.mkdir(exist_ok=True)
             path = scenes_dir / f"{c['id']}.json"
@@ -89,9 +95,12 @@ def write_report(report_dir: Path, wall_s: float | None = None) -> str:
                                                         default=str))
     env = jinja2.Environment(loader=jinja2.PackageLoader("conformance.report", "templates"),
                              autoescape=jinja2.select_autoescape(["html"]))
+    from conformance.expectations import load_expectations
+
+    known = load_expectations(meta.get("backend", ""))["deviations"]
     html = env.get_template("index.html.j2").render(
-        meta=meta, runs=runs, totals=dict(totals), matrix=_matrix(cases), failures=failures_by_feature,
-        statuses=[s.label for s in Status], generated=time.strftime("%Y-%m-%d %H:%M:%S"),
-        max_shown=MAX_FAILURES_SHOWN)
+        meta=meta, known=known, probes=("feedback", "point", "image", "state"), runs=runs, totals=dict(totals),
+        matrix=_matrix(cases), failures=failures_by_feature, statuses=[s.label for s in Status],
+        generated=time.strftime("%Y-%m-%d %H:%M:%S"), max_shown=MAX_FAILURES_SHOWN)
     (report_dir / "index.html").write_text(html, encoding="utf-8")
     return ", ".join(f"{n} {s}" for s, n in sorted(totals.items(), key=lambda kv: Status.from_label(kv[0])))
