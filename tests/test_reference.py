@@ -32,7 +32,7 @@ from oracle.lighting import shade
 from oracle.reference import reference_shade, reference_throughput
 from oracle.scene import Light, LightModel, Material, Materials, Scene
 
-REGION_SETTINGS = settings(max_examples=100, deadline=None, database=None,
+REGION_SETTINGS = settings(max_examples=100, deadline=None,
                            suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much,
                                                   HealthCheck.data_too_large])
 
