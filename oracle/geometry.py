@@ -99,7 +99,13 @@ def eye_geometry(scene: Scene, model: t.ErrorModel | None, dtype: type = np.floa
     undefined = {"vertex_eye_w_zero": w_zero, "singular_modelview": singular}
     if scene.normalize:
         undefined["zero_normal"] = zero_normal & ~singular  # 0/0 under GL_NORMALIZE
-    return EyeGeometry(vertex, normal, norm(normal), normal_unit, undefined)
+    if scene.normalize:
+        # |n| is 1 by definition under GL_NORMALIZE: use it exactly, not as the rounded length of the rounded
+        # unit vector (1 - 2^-53 raised to shininess 128 would be 128 ulp off at the highlight's peak)
+        length: t.Value = np.where(zero_normal, 0.0, 1.0).astype(dtype)
+    else:
+        length = norm(normal)
+    return EyeGeometry(vertex, normal, length, normal_unit, undefined)
 
 
 @dataclass

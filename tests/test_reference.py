@@ -114,10 +114,6 @@ def test_well_conditioned_domain_within_4_ulp() -> None:
     print(_summary("well_conditioned", results))
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "oracle accuracy bug: under GL_NORMALIZE the oracle raises |n| (computed from the rounded unit normal, "
-    "1 - 2^-53 here) to the shininess as well, (n.h)^s = exp(s (log|n| + log1p(-delta))), so a colour whose "
-    "exact value is 1 comes out 1 - 128 u (about 128 ulp) at s = 128; with normalize on |n| is exactly 1"))
 def test_highlight_peak_under_normalize_within_4_ulp() -> None:
     # normal (0, 1, 3) and light direction (0, 3, 4) (all float32-exact): VP = (0, .6, .8),
     # h = VP + (0, 0, 1) = (0, .6, 1.8) = 0.6 (0, 1, 3), so n^.h^ = 1 exactly and (n.h)^128 = 1:
