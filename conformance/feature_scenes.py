@@ -16,6 +16,7 @@ from dataclasses import replace
 import numpy as np
 from hypothesis import strategies as st
 
+from conformance.strategies import f32, rotation
 from oracle.examples import column_major, translation
 from oracle.scene import (
     BLACK,
@@ -29,11 +30,6 @@ from oracle.scene import (
 )
 
 VIEW = translation(0.0, 0.0, -5.0)  # the scene sits in front of the eye, as in the lecture
-
-
-def f32(lo: float, hi: float) -> st.SearchStrategy[float]:
-    """float32-representable floats in [lo, hi] (bounds rounded to float32 first)."""
-    return st.floats(float(np.float32(lo)), float(np.float32(hi)), width=32, allow_nan=False, allow_infinity=False)
 
 
 def color(lo: float = 0.0, hi: float = 1.0, alpha: bool = False) -> st.SearchStrategy[tuple[float, ...]]:
@@ -225,24 +221,15 @@ def many_lights(draw: st.DrawFn) -> Scene:
     return draw(points_scene(tuple(lights), material=_both(mat)))
 
 
-def rotation(axis: tuple[float, float, float], degrees: float) -> np.ndarray:
-    a = np.asarray(axis) / np.linalg.norm(axis)
-    c, s = np.cos(np.radians(degrees)), np.sin(np.radians(degrees))
-    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-    r = np.eye(4)
-    r[:3, :3] = np.eye(3) * c + s * k + (1 - c) * np.outer(a, a)
-    return r
-
-
 @st.composite
 def light_transform(draw: st.DrawFn) -> Scene:
     """The lecture's three cases: a light fixed in the world, moving on its own, moving with the eye."""
-    view = np.asarray(VIEW).reshape(4, 4).T @ rotation(draw(unit_vector()), draw(f32(-180, 180)))
+    view = np.asarray(VIEW).reshape(4, 4).T @ rotation(draw(unit_vector()), np.radians(draw(f32(-180, 180))))
     case = draw(st.sampled_from(["fixed_in_world", "moving_on_its_own", "moving_with_eye"]))
     if case == "fixed_in_world":
         light_mv = view
     elif case == "moving_on_its_own":
-        light_mv = view @ rotation(draw(unit_vector()), draw(f32(-180, 180)))
+        light_mv = view @ rotation(draw(unit_vector()), np.radians(draw(f32(-180, 180))))
     else:
         light_mv = np.eye(4)
     lt = draw(light(0, spot=draw(st.booleans()), colors=("diffuse",)))
@@ -283,7 +270,7 @@ def rescale_normal(draw: st.DrawFn) -> Scene:
     scale = draw(st.one_of(st.just(1.0), f32(0.05, 20)))
     uniform = draw(st.booleans())
     s = np.diag([scale, scale if uniform else draw(f32(0.1, 10)), scale, 1.0])
-    view = np.asarray(VIEW).reshape(4, 4).T @ rotation(draw(unit_vector()), draw(f32(-180, 180))) @ s
+    view = np.asarray(VIEW).reshape(4, 4).T @ rotation(draw(unit_vector()), np.radians(draw(f32(-180, 180)))) @ s
     mode = draw(st.sampled_from(["neither", "normalize", "rescale_normal", "both"]))
     lights = (draw(light(0, colors=("diffuse",))),)
     scene = draw(points_scene(lights, z_min=-1.0, modelview=column_major(view.astype(np.float32)),

@@ -4,10 +4,12 @@ fixed in the world, moving on its own, moving with the viewpoint (the lecture's 
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from hypothesis import example, given
 
-from conformance.feature_scenes import VIEW, light_transform, rotation
+from conformance.feature_scenes import VIEW, light_transform
+from conformance.strategies import rotation
 from oracle.examples import column_major
 from oracle.scene import Light, Scene, Vertices
 
@@ -17,7 +19,7 @@ pytestmark = pytest.mark.light_transform
 # +y rotated 90 degrees about x becomes +z: full diffuse
 @example(
     scene=Scene(
-        lights=(Light(position=(0.0, 1.0, 0.0, 0.0), modelview=column_major(rotation((1.0, 0.0, 0.0), 90.0))),),
+        lights=(Light(position=(0.0, 1.0, 0.0, 0.0), modelview=column_major(rotation((1.0, 0.0, 0.0), np.pi / 2))),),
         primitive="points",
         modelview=VIEW,
         vertices=Vertices([(0.0, 0.0, 0.0, 1.0)]),
