@@ -37,6 +37,8 @@ FEATURES: dict[str, str] = {
     "shading_interpolation": "flat (provoking vertex) and smooth (Gouraud) shading at pixel level",
     "state_queries": "glGetLightfv in eye coordinates, glGetMaterialfv, defaults of every parameter",
     "gl_errors": "GL_INVALID_VALUE / GL_INVALID_ENUM, and erroneous calls leave state unchanged",
+    "hard_regions": "where methods fail: grazing light, cone edge, exponents 0 and 128, h near 0, light at the "
+                    "vertex, extreme attenuation, tiny normals, the highlight centre",
 }
 PROBES = ("feedback", "point", "image")
 # Seconds hypothesis may spend shrinking one failure, per profile. Each new lighting state costs a GL

@@ -99,6 +99,9 @@ def eye_geometry(scene: Scene, model: t.ErrorModel | None, dtype: type = np.floa
     undefined = {"vertex_eye_w_zero": w_zero, "singular_modelview": singular}
     if scene.normalize:
         undefined["zero_normal"] = zero_normal & ~singular  # 0/0 under GL_NORMALIZE
+        # |n|^2 outside GL's guaranteed floating-point range (2.1.1: magnitudes up to 2^32)
+        squared = t.value(t.dot3(cn, cn))
+        undefined["beyond_float_range"] = ~zero_normal & ((squared < 2.0**-64) | (squared > 2.0**64))
     if scene.normalize:
         # |n| is 1 by definition under GL_NORMALIZE: use it exactly, not as the rounded length of the rounded
         # unit vector (1 - 2^-53 raised to shininess 128 would be 128 ulp off at the highlight's peak)

@@ -37,6 +37,11 @@ from oracle.scene import Light, Material, Scene, check_gl_ranges, float32_scene
 
 SPECULAR_FORMS = ("blinn", "phong")  # GL's half vector, and the lecture's reflection vector (R.V)^n
 DISCONTINUITY_FLAGS = ("spot_edge", "specular_gate")
+# GL 2.1 section 2.1.1 only requires magnitudes up to 2^32 to be representable: where an intermediate of the
+# equation leaves [2^-32, 2^32] (an unnormalised normal raised to shininess 128, a light almost at the vertex
+# with no constant attenuation, a normal of length 1e-30 under GL_NORMALIZE) an implementation may overflow
+# or underflow, and the result is undefined.
+GUARANTEED_RANGE = 2.0**32
 FACES = ("front", "back")
 
 
@@ -187,6 +192,8 @@ def _light_geometry(light: Light, geo: EyeGeometry, eye_dir: Vec, n: int, specul
             denom = k0 + k1 * t.sqrt(d2) + k2 * d2
             zero_denom = t.value(denom) == 0.0
             undefined["infinite_attenuation"] = zero_denom
+            undefined["beyond_float_range"] = np.broadcast_to(
+                np.abs(t.value(denom)) < 1.0 / GUARANTEED_RANGE, (n,)).copy()
             attenuation = t.where(zero_denom, 0.0, 1.0 / t.where(zero_denom, 1.0, denom))
 
     spot: t.Value = 1.0
@@ -227,7 +234,7 @@ def _light_face(lg: _LightGeometry, light: Light, normal: Vec, normal_unit: Vec,
     if _is_black(t.value(s_prod)):
         return {"ambient": ambient, "diffuse": diffuse, "specular": np.zeros((n, 3), dtype=dtype),
                 "specular_on": np.zeros((n, 3), dtype=dtype), "n_dot_vp": ndotl, "n_dot_h": zeros,
-                "gate": gate, "gate_edge": np.zeros(n, dtype=bool)}
+                "gate": gate, "gate_edge": np.zeros(n, dtype=bool), "beyond": np.zeros(n, dtype=bool)}
     if specular_form == "blinn":
         diff = tuple(normal_unit[k] - lg.half[k] for k in range(3))
         ndoth, powered = _pow_cos(diff, normal_length, colors.shininess)
@@ -236,11 +243,12 @@ def _light_face(lg: _LightGeometry, light: Light, normal: Vec, normal_unit: Vec,
         ndoth = t.dot3(r, lg.eye_dir)
         powered = t.power(ndoth, colors.shininess)
     specular_on = _col(powered) * s_prod
+    beyond = np.broadcast_to(np.abs(t.value(powered)) > GUARANTEED_RANGE, (n,))
     # f_i switches the specular term at n.VP = 0: a discontinuity wherever the term it switches is not 0
     gate_edge = (np.abs(t.value(ndotl)) <= t.error(ndotl)) & np.any(t.value(specular_on) != 0.0, axis=-1)
     specular = t.where(gate[:, None], specular_on, 0.0)
     return {"ambient": ambient, "diffuse": diffuse, "specular": specular, "specular_on": specular_on,
-            "n_dot_vp": ndotl, "n_dot_h": ndoth, "gate": gate, "gate_edge": gate_edge}
+            "n_dot_vp": ndotl, "n_dot_h": ndoth, "gate": gate, "gate_edge": gate_edge, "beyond": beyond}
 
 
 def _scaled(scale: t.Value, rgb: t.Value) -> t.Value:
@@ -274,6 +282,7 @@ def _shade_face(scene: Scene, face: str, colors: _Colors, geo: EyeGeometry,
     lo_sec = np.zeros((n, 3))
     hi_sec = np.zeros((n, 3))
     gate_edge = np.zeros(n, dtype=bool)
+    beyond = np.zeros(n, dtype=bool)
     parts: dict[str, list[np.ndarray]] = {k: [] for k in ("ambient", "diffuse", "specular", "attenuation", "spot",
                                                           "n_dot_vp", "n_dot_h")}
     for light, lg in lights:
@@ -287,6 +296,7 @@ def _shade_face(scene: Scene, face: str, colors: _Colors, geo: EyeGeometry,
         else:
             primary = primary + _scaled(scale, base + spec)
         gate_edge |= terms["gate_edge"]
+        beyond |= terms["beyond"]
         # the envelope over both sides of every flagged edge of this light
         options_pri, options_sec = [], []
         spot_choices = [lg.spot, lg.spot_alt] if lg.spot_edge.any() else [lg.spot]
@@ -312,6 +322,7 @@ def _shade_face(scene: Scene, face: str, colors: _Colors, geo: EyeGeometry,
     alpha = np.broadcast_to(colors.alpha, (n,)).astype(dtype)
     pri_v, pri_e = t.value(primary), t.error(primary)
     sec_v, sec_e = t.value(secondary), t.error(secondary)
+    undefined = undefined | beyond
     lo_pri = np.where(undefined[:, None], -np.inf, lo_pri)
     hi_pri = np.where(undefined[:, None], np.inf, hi_pri)
     lo_sec = np.where(undefined[:, None], -np.inf, lo_sec)
@@ -344,7 +355,7 @@ def _shade_face(scene: Scene, face: str, colors: _Colors, geo: EyeGeometry,
                     specular=stacked("specular", (0, n, 3)), attenuation=stacked("attenuation", (0, n)),
                     spot=stacked("spot", (0, n)), n_dot_vp=stacked("n_dot_vp", (0, n)),
                     n_dot_h=stacked("n_dot_h", (0, n))),
-    ), gate_edge
+    ), gate_edge, beyond
 
 
 def _unlit(scene: Scene, dtype: type) -> Shading:
@@ -398,9 +409,12 @@ def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
     shaded = {}
     gate_edge = np.zeros(n, dtype=bool)
     for face in faces:
-        shaded[face], edge = _shade_face(scene, face, colors[face], geo, light_geo, specular, error_model, dtype,
-                                         undefined_mask)
+        shaded[face], edge, beyond = _shade_face(scene, face, colors[face], geo, light_geo, specular, error_model,
+                                                 dtype, undefined_mask)
         gate_edge |= edge
+        if beyond.any():
+            undefined["beyond_float_range"] = undefined.get("beyond_float_range", np.zeros(n, dtype=bool)) | beyond
+    undefined_mask = _any(undefined, n)
     spot_edge = np.zeros(n, dtype=bool)
     for _, lg in light_geo:
         spot_edge |= lg.spot_edge

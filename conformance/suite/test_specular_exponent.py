@@ -24,7 +24,12 @@ pytestmark = pytest.mark.specular_exponent
         vertices=Vertices([(0.0, 0.0, 0.0, 1.0)]),
     )
 )
-@example(scene=deviation_scene('shininess-0-attenuated-specular'))  # a deviation found in Mesa 22.3 (llvmpipe)
 @given(scene=specular_exponent())
 def test_specular_exponent(litmus, scene: Scene) -> None:
     litmus.check(scene)
+
+
+def test_specular_exponent_regression_found_in_mesa(litmus) -> None:
+    """The minimal scene of a deviation litmus found in Mesa 22.3 (conformance/expectations/), replayed on its own
+    so that a backend failing it still has the rest of the feature explored by the property above."""
+    litmus.check(deviation_scene('shininess-0-attenuated-specular'))

@@ -22,7 +22,12 @@ pytestmark = pytest.mark.vertex_w
         vertices=Vertices([(0.5, 0.0, 0.0, 0.5)]),
     )
 )
-@example(scene=deviation_scene('vertex-w-not-divided'))  # a deviation found in Mesa 22.3 (llvmpipe)
 @given(scene=vertex_w())
 def test_vertex_w(litmus, scene: Scene) -> None:
     litmus.check(scene)
+
+
+def test_vertex_w_regression_found_in_mesa(litmus) -> None:
+    """The minimal scene of a deviation litmus found in Mesa 22.3 (conformance/expectations/), replayed on its own
+    so that a backend failing it still has the rest of the feature explored by the property above."""
+    litmus.check(deviation_scene('vertex-w-not-divided'))
