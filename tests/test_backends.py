@@ -12,7 +12,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from conformance.backends import BUILTINS, open_backend
@@ -254,6 +254,8 @@ def test_oracle_backend_is_a_backend_and_runs_in_a_worker_too() -> None:
 
 @settings(max_examples=60, deadline=None)
 @given(st.lists(st.floats(-3, 3), min_size=16, max_size=16), st.integers(0, 2 ** 16))
+# found by CI: a z span of 1e-76 beside 2.2 made the fit's scale 1e76 and its shift meaningless
+@example(m=[0.0] * 9 + [1.6083521201242434e-76, 1.4697637180911145] + [0.0] * 5, seed=1)
 def test_feedback_plan_keeps_every_vertex_inside_and_every_polygon_facing(m: list[float], seed: int) -> None:
     proj = np.array(m).reshape(4, 4)
     proj[3] = [0, 0, 0, 1] if seed % 2 else [0, 0, -1, 0]

@@ -115,7 +115,9 @@ class FeedbackPlan:
 def _fit(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """A scale-and-shift per axis (positive scales) taking [lo, hi] into [-0.5, 0.5]."""
     span = hi - lo
-    scale = np.where(span > 0, 1.0 / np.where(span > 0, span, 1.0), 1.0)
+    # a span that is only rounding noise (1e-76 beside 2.2) would give a scale that destroys the shift
+    wide = span > 1e-6 * np.maximum(1.0, np.maximum(np.abs(lo), np.abs(hi)))
+    scale = np.where(wide, 1.0 / np.where(wide, span, 1.0), 1.0)
     s = np.eye(4)
     for k in range(3):
         s[k, k] = scale[k]
