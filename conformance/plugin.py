@@ -5,7 +5,7 @@ Loaded through the ``pytest11`` entry point; it imports nothing heavy until a su
 
 Options (each also an ini key): ``--backend NAME`` (default osmesa-llvmpipe), ``--probe`` (repeatable:
 feedback, point, image; default all), ``--litmus-report DIR`` (results.jsonl written as the run goes).
-Profiles: ``--hypothesis-profile dev|ci|thorough``.
+Profiles: ``--hypothesis-profile dev|ci|thorough|calibrate`` (calibrate: 1000 derandomised examples per test).
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ PROBES = ("feedback", "point", "image")
 # Seconds hypothesis may spend shrinking one failure, per profile. Each new lighting state costs a GL
 # implementation a shader compile (llvmpipe: tens of milliseconds), so hypothesis's own 300 s would let two
 # failing features take most of a CI run; the scene found by then is already short.
-SHRINK_SECONDS = {"dev": 30, "ci": 30, "thorough": 300}
+SHRINK_SECONDS = {"dev": 30, "ci": 30, "thorough": 300, "calibrate": 60}
 DEFAULT_BACKEND = "osmesa-llvmpipe"
 
 
@@ -58,6 +58,7 @@ def _register_profiles() -> None:
     settings.register_profile("dev", max_examples=15, **common)
     settings.register_profile("ci", max_examples=25, derandomize=True, database=None, **common)
     settings.register_profile("thorough", max_examples=250, **common)
+    settings.register_profile("calibrate", max_examples=1000, derandomize=True, database=None, **common)
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:

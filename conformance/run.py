@@ -11,7 +11,7 @@ from typing import Any
 
 from conformance.plugin import DEFAULT_BACKEND, FEATURES, PROBES
 
-PROFILES = ("dev", "ci", "thorough")
+PROFILES = ("dev", "ci", "thorough", "calibrate")
 
 
 def add_subcommand(sub: Any) -> None:
@@ -21,7 +21,8 @@ def add_subcommand(sub: Any) -> None:
     p.add_argument("--features", default="", help="comma-separated features (default all): " + ", ".join(FEATURES))
     p.add_argument("--probe", action="append", choices=PROBES, help="probe(s) to run (repeatable; default all)")
     p.add_argument("--profile", choices=PROFILES, default="ci",
-                   help="hypothesis profile: dev (quick), ci (derandomised, fixed seed), thorough (10x)")
+                   help="hypothesis profile: dev (quick), ci (derandomised, fixed seed), thorough (10x), "
+                   "calibrate (1000 derandomised examples per test)")
     p.add_argument("--report", default=None, metavar="DIR",
                    help="report directory (default reports/<date>-<backend>)")
     p.add_argument("--junit", default=None, metavar="FILE", help="also write JUnit XML")

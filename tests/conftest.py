@@ -1,0 +1,13 @@
+"""Under CI (CI=true), litmus's own property tests run derandomised: the same examples on every run, so a
+red CI always means a change broke something, never that a new random example was drawn. Exploration
+happens in development runs, where hypothesis's database keeps every failure it finds for replay."""
+
+from __future__ import annotations
+
+import os
+
+from hypothesis import settings
+
+settings.register_profile("litmus-self-ci", derandomize=True, database=None, deadline=None, print_blob=True)
+if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+    settings.load_profile("litmus-self-ci")
