@@ -72,6 +72,7 @@ class Mismatch:
     hi: list[float]
     ratio: float  # worst |observed - expected| / tolerance over the channels
     reason: str  # "" for a failure, else why it is ambiguous
+    terms: dict[str, Any] = field(default_factory=dict)  # the oracle's per-term breakdown at this vertex
 
     def as_dict(self) -> dict[str, Any]:
         return dict(vars(self))
@@ -178,13 +179,29 @@ def judge_vertices(scene: Scene, result: Any, shading: Shading | None = None) ->
     reasons = _reasons(shading, index, unsure_face)
     mismatches = [
         Mismatch(int(index[m]), str(faces[m]), exp[m].tolist(), observed[m].tolist(), tol[m].tolist(),
-                 lo[m].tolist(), hi[m].tolist(), float(worst[m]), "" if failed[m] else reasons[m])
+                 lo[m].tolist(), hi[m].tolist(), float(worst[m]), "" if failed[m] else reasons[m],
+                 term_breakdown(shading, str(faces[m]), int(index[m])))
         for m in np.flatnonzero(bad)[:MAX_MISMATCHES_KEPT]
     ]
     status = Status.FAIL if failed.any() else Status.AMBIGUOUS if ambiguous.any() else Status.PASS
     judged = worst[~ambiguous]
     return Judgement(status, probe, vertices=len(index), failed=int(failed.sum()), ambiguous=int(ambiguous.sum()),
                      worst_ratio=float(judged.max()) if len(judged) else 0.0, mismatches=mismatches)
+
+
+def term_breakdown(shading: Shading, face: str, vertex: int) -> dict[str, Any]:
+    """The unclamped pieces of one vertex's colour, so a reader sees which term is off."""
+    t = shading.face(face).terms
+    lights = []
+    for k, index in enumerate(shading.light_indices):
+        entry: dict[str, Any] = {"light": index}
+        for name in ("ambient", "diffuse", "specular"):
+            entry[name] = getattr(t, name)[k, vertex].tolist()
+        for name in ("attenuation", "spot", "n_dot_vp", "n_dot_h"):
+            entry[name] = float(getattr(t, name)[k, vertex])
+        lights.append(entry)
+    return {"emission": t.emission[vertex].tolist(), "scene_ambient": t.scene_ambient[vertex].tolist(),
+            "lights": lights}
 
 
 def _reasons(shading: Shading, index: np.ndarray, unsure_face: np.ndarray) -> list[str]:
