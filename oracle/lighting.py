@@ -171,7 +171,7 @@ class _LightGeometry:
     undefined: dict[str, np.ndarray]
 
 
-def _light_geometry(light: Light, geo: EyeGeometry, eye_dir: Vec, n: int, specular: bool,
+def _light_geometry(light: Light, geo: EyeGeometry, eye_dir: Vec, n: int, specular: bool, half_matters: bool,
                     model: t.ErrorModel | None, dtype: type) -> _LightGeometry:
     el = eye_light(light, model, dtype)
     undefined: dict[str, np.ndarray] = {}
@@ -215,7 +215,8 @@ def _light_geometry(light: Light, geo: EyeGeometry, eye_dir: Vec, n: int, specul
     if specular:
         h = tuple(to_light[k] + eye_dir[k] for k in range(3))
         half, zero_half = unit(h)
-        undefined["degenerate_half"] = np.broadcast_to(zero_half, (n,)).copy()
+        if half_matters:
+            undefined["degenerate_half"] = np.broadcast_to(zero_half, (n,)).copy()
     return _LightGeometry(to_light, half, eye_dir, attenuation, spot, spot_alt, spot_edge, undefined)
 
 
@@ -232,9 +233,17 @@ def _light_face(lg: _LightGeometry, light: Light, normal: Vec, normal_unit: Vec,
     n = len(gate)
     zeros = np.zeros(n, dtype=dtype)
     if _is_black(t.value(s_prod)):
+        beyond = np.zeros(n, dtype=bool)
+        if colors.shininess > 0.0 and lg.half is not lg.eye_dir:
+            # the term is 0 * (n.h)^s, but (n.h)^s itself may be beyond GL's range (an unnormalised normal
+            # raised to a high shininess), and an implementation that overflows gets inf * 0
+            diff = tuple(t.value(normal_unit[k]) - t.value(lg.half[k]) for k in range(3))
+            with np.errstate(over="ignore"):
+                _, powered = _pow_cos(diff, t.value(normal_length), colors.shininess)
+            beyond = np.broadcast_to(np.abs(powered) > GUARANTEED_RANGE, (n,))
         return {"ambient": ambient, "diffuse": diffuse, "specular": np.zeros((n, 3), dtype=dtype),
                 "specular_on": np.zeros((n, 3), dtype=dtype), "n_dot_vp": ndotl, "n_dot_h": zeros,
-                "gate": gate, "gate_edge": np.zeros(n, dtype=bool), "beyond": np.zeros(n, dtype=bool)}
+                "gate": gate, "gate_edge": np.zeros(n, dtype=bool), "beyond": beyond}
     if specular_form == "blinn":
         diff = tuple(normal_unit[k] - lg.half[k] for k in range(3))
         ndoth, powered = _pow_cos(diff, normal_length, colors.shininess)
@@ -399,7 +408,9 @@ def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
     light_geo = []
     for light in lights:
         needs_specular = any(not _is_black(colors[f].specular * np.asarray(light.specular[:3])) for f in faces)
-        lg = _light_geometry(light, geo, eye_dir, n, needs_specular and specular == "blinn", error_model, dtype)
+        # the half vector is also wanted for the range check of (n.h)^s where the specular colour is black
+        wants_half = specular == "blinn" and (needs_specular or any(colors[f].shininess > 0.0 for f in faces))
+        lg = _light_geometry(light, geo, eye_dir, n, wants_half, needs_specular, error_model, dtype)
         if needs_specular:
             lg.undefined["eye_at_vertex"] = eye_at_vertex
         light_geo.append((light, lg))
