@@ -86,3 +86,13 @@ def test_known_mesa_deviation_is_still_reported(deviation: dict) -> None:
     finally:
         backend.close()
     assert deviation["feature"] in FEATURES and deviation["cause"]
+
+
+def test_xdist_workers_write_their_own_results_and_the_report_merges_them(tmp_path: Path) -> None:
+    code, results, log = litmus_run(tmp_path, "--backend", "oracle", "--features", "diffuse,emission,gl_errors",
+                                    "-n", "2")
+    assert code == 0, log[-3000:]
+    files = sorted(p.name for p in (tmp_path / "report").glob("results*.jsonl"))
+    assert files == ["results-gw0.jsonl", "results-gw1.jsonl"]
+    assert set(statuses_by_feature(results)) == {"diffuse", "emission", "gl_errors"}
+    assert len(results["backends"]) == 2  # one run record per worker
