@@ -126,7 +126,8 @@ def _float(x: float) -> str:
     return s if any(ch in s for ch in ".en") else s + ".0"
 
 
-def _c_arg(a: Arg) -> str:
+def _arg_text(a: Arg, c: bool) -> str:
+    """One argument as C (``c``) or as Python source: the two differ only in float arrays and suffixes."""
     if isinstance(a, GLenum):
         return a.text
     if isinstance(a, ArrayRef | OutBuffer):
@@ -135,23 +136,19 @@ def _c_arg(a: Arg) -> str:
         return "GL_TRUE" if a else "GL_FALSE"
     if isinstance(a, int):
         return str(a)
+    suffix = "f" if c else ""
     if isinstance(a, tuple):
-        return "(const GLfloat[]){" + ", ".join(_float(x) + "f" for x in a) + "}"
-    return _float(a) + "f"
+        inner = ", ".join(_float(x) + suffix for x in a)
+        return f"(const GLfloat[]){{{inner}}}" if c else f"({inner})"
+    return _float(a) + suffix
+
+
+def _c_arg(a: Arg) -> str:
+    return _arg_text(a, c=True)
 
 
 def _py_arg(a: Arg) -> str:
-    if isinstance(a, GLenum):
-        return a.text
-    if isinstance(a, ArrayRef | OutBuffer):
-        return a.name
-    if isinstance(a, bool):
-        return "GL_TRUE" if a else "GL_FALSE"
-    if isinstance(a, int):
-        return str(a)
-    if isinstance(a, tuple):
-        return "(" + ", ".join(_float(x) for x in a) + ")"
-    return _float(a)
+    return _arg_text(a, c=False)
 
 
 def _e(name: str) -> GLenum:
