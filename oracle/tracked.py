@@ -131,7 +131,8 @@ def rounded(x: Any, model: ErrorModel | None) -> Value:
 def _monotone(f: Callable[[np.ndarray], np.ndarray], x: Value, lo: float = -np.inf) -> Value:
     """Apply a monotone f; its error bound is the larger of f's moves to the ends of [v - e, v + e]."""
     if not isinstance(x, Tracked):
-        return f(x)
+        with np.errstate(over="ignore"):  # overflow to inf is flagged by the caller (beyond GL's range)
+            return f(x)
     with np.errstate(all="ignore"):
         r = f(x.v)
         up = np.abs(f(x.v + x.e) - r)
