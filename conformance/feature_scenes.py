@@ -346,3 +346,16 @@ def shaded_triangles(draw: st.DrawFn) -> Scene:
     return Scene(lights=(lt,), material=_both(mat), primitive=primitive, viewport=(0, 0, 48, 48),
                  shade_model=draw(st.sampled_from(["smooth", "flat"])),
                  light_model=LightModel(two_side=draw(st.booleans())), vertices=Vertices(pos, normals))
+
+
+@st.composite
+def color_material_switching(draw: st.DrawFn) -> Scene:
+    """glColorMaterial switched while enabled: each earlier stage's colour must stay in what it tracked."""
+    from oracle.scene import ColorMaterialStage
+
+    faces = st.sampled_from(["front_and_back", "front", "back"])
+    modes = st.sampled_from(["ambient_and_diffuse", "emission", "ambient", "diffuse", "specular"])
+    history = tuple(ColorMaterialStage(draw(faces), draw(modes), draw(color())) for _ in range(draw(st.integers(1, 2))))
+    scene = draw(color_material())
+    cm = replace(scene.color_material, history=history)
+    return replace(scene, color_material=cm)

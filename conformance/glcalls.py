@@ -223,10 +223,20 @@ def _material_calls(front: Material, back: Material, out: list[GLCall]) -> None:
 
 
 def _color_material_calls(cm: ColorMaterial, out: list[GLCall]) -> None:
+    """Each earlier stage made current and fed its colour, then the final face and mode (see ColorMaterial)."""
     default = ColorMaterial()
-    if (cm.face, cm.mode) != (default.face, default.mode):
-        out.append(GLCall("glColorMaterial", (_e(f"GL_{cm.face.upper()}"), _e(f"GL_{cm.mode.upper()}"))))
-    if cm.enabled:
+
+    def select(face: str, mode: str) -> GLCall:
+        return GLCall("glColorMaterial", (_e(f"GL_{face.upper()}"), _e(f"GL_{mode.upper()}")))
+
+    for k, stage in enumerate(cm.history):
+        out.append(select(stage.face, stage.mode))
+        if k == 0:
+            out.append(GLCall("glEnable", (_e("GL_COLOR_MATERIAL"),)))
+        out.append(GLCall("glColor4fv", (_f4(stage.color),)))
+    if cm.history or (cm.face, cm.mode) != (default.face, default.mode):
+        out.append(select(cm.face, cm.mode))
+    if cm.enabled and not cm.history:
         out.append(GLCall("glEnable", (_e("GL_COLOR_MATERIAL"),)))
 
 
@@ -272,7 +282,8 @@ def vertex_arrays(scene: Scene) -> dict[str, np.ndarray]:
     out = {"positions": np.ascontiguousarray(v.position, dtype=np.float32)}
     if not np.all(v.normal == DEFAULT_NORMAL):
         out["normals"] = np.ascontiguousarray(v.normal, dtype=np.float32)
-    if not np.all(v.color == DEFAULT_COLOR):
+    if not np.all(v.color == DEFAULT_COLOR) or scene.color_material.history:
+        # after colour-material stages the current colour is the last stage's: the vertices must set theirs
         out["colors"] = np.ascontiguousarray(v.color, dtype=np.float32)
     return out
 
@@ -304,7 +315,9 @@ def draw_calls(scene: Scene, style: str = "arrays") -> list[GLCall]:
         raise ValueError(f"style = {style!r}: must be 'arrays' or 'immediate'")
     v = scene.vertices
     out = [GLCall("glBegin", (primitive_enum(scene.primitive),))]
-    normal, color = tuple(DEFAULT_NORMAL), tuple(DEFAULT_COLOR)
+    normal = tuple(DEFAULT_NORMAL)
+    # after colour-material stages the current colour is the last stage's, so the first vertex sets its own
+    color = None if scene.color_material.history else tuple(DEFAULT_COLOR)
     for i in range(n):
         ni = tuple(float(np.float32(x)) for x in v.normal[i])
         ci = tuple(float(np.float32(x)) for x in v.color[i])

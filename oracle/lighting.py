@@ -33,7 +33,7 @@ import numpy as np
 
 from oracle import tracked as t
 from oracle.geometry import EyeGeometry, Vec, eye_geometry, eye_light, unit
-from oracle.scene import Light, Material, Scene, check_gl_ranges, float32_scene
+from oracle.scene import Light, Material, Scene, check_gl_ranges, effective_material, float32_scene
 
 SPECULAR_FORMS = ("blinn", "phong")  # GL's half vector, and the lecture's reflection vector (R.V)^n
 DISCONTINUITY_FLAGS = ("spot_edge", "specular_gate")
@@ -119,7 +119,7 @@ class _Colors:
 
 
 def _material_colors(scene: Scene, face: str, dtype: type) -> _Colors:
-    mat: Material = getattr(scene.material, face)
+    mat: Material = effective_material(scene, face)
     color = scene.vertices.color.astype(dtype)
     cm = scene.color_material
 

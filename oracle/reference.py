@@ -43,7 +43,16 @@ import mpmath
 import numpy as np
 from mpmath import mp, mpf
 
-from oracle.scene import Light, LightModel, Material, Materials, Scene, check_gl_ranges, float32_scene
+from oracle.scene import (
+    Light,
+    LightModel,
+    Material,
+    Materials,
+    Scene,
+    check_gl_ranges,
+    effective_material,
+    float32_scene,
+)
 
 __all__ = ["UNDEFINED", "ReferenceFace", "ReferenceShading", "reference_shade", "reference_throughput"]
 
@@ -196,7 +205,7 @@ def _eye_light(light: Light) -> _EyeLight:
 
 def _face_material(scene: Scene, face: str, color: Sequence[mpf]) -> dict[str, list[mpf]]:
     """e_cm, a_cm, d_cm, s_cm (RGBA) for one face and vertex, after glColorMaterial."""
-    mat: Material = getattr(scene.material, face)
+    mat: Material = effective_material(scene, face)  # glMaterial, then colours left by switched colour material
     cm = scene.color_material
     out = {}
     for prop in ("emission", "ambient", "diffuse", "specular"):

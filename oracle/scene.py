@@ -153,18 +153,45 @@ class LightModel:
 
 
 @dataclass(frozen=True)
+class ColorMaterialStage:
+    """An earlier glColorMaterial(face, mode), made current with GL_COLOR_MATERIAL enabled, then glColor(color):
+    the material colours it tracked keep ``color`` after the switch to the next stage."""
+
+    face: str = "front_and_back"
+    mode: str = "ambient_and_diffuse"
+    color: Color = WHITE
+
+
+@dataclass(frozen=True)
 class ColorMaterial:
-    """glColorMaterial(face, mode) and GL_COLOR_MATERIAL: which material colours track the current colour."""
+    """glColorMaterial(face, mode) and GL_COLOR_MATERIAL: which material colours track the current colour.
+
+    ``history`` lists the colour-material states switched through before this one (oldest first).
+    """
 
     enabled: bool = False
     face: str = "front_and_back"
     mode: str = "ambient_and_diffuse"
+    history: tuple[ColorMaterialStage, ...] = ()
 
     def tracks(self, face: str, prop: str) -> bool:
         """Whether material property ``prop`` of ``face`` ('front' or 'back') follows the vertex colour."""
         if not self.enabled or self.face not in (face, "front_and_back"):
             return False
         return self.mode == prop or (self.mode == "ambient_and_diffuse" and prop in ("ambient", "diffuse"))
+
+
+MATERIAL_COLORS = ("emission", "ambient", "diffuse", "specular")
+
+
+def effective_material(scene: Scene, face: str) -> Material:
+    """The material GL holds for ``face`` when drawing starts: the glMaterial values, then the colour each
+    colour-material stage switched away from left in the properties it tracked."""
+    mat = getattr(scene.material, face)
+    for stage in scene.color_material.history:
+        tracker = ColorMaterial(True, stage.face, stage.mode)
+        mat = replace(mat, **{p: tuple(stage.color) for p in MATERIAL_COLORS if tracker.tracks(face, p)})
+    return mat
 
 
 DEFAULT_NORMAL: Vec3 = (0.0, 0.0, 1.0)  # GL's initial current normal
@@ -339,6 +366,20 @@ def structure_problems(scene: Scene) -> list[Problem]:
     _check_bool("color_material.enabled", cm.enabled, out)
     _check_choice("color_material.face", cm.face, COLOR_MATERIAL_FACES, out)
     _check_choice("color_material.mode", cm.mode, COLOR_MATERIAL_MODES, out)
+    if not isinstance(cm.history, tuple):
+        out.append(Problem("color_material.history", cm.history, "must be a list of {face, mode, color} objects"))
+    else:
+        if cm.history and not cm.enabled:
+            out.append(Problem("color_material.history", f"{len(cm.history)} stage(s)",
+                               "needs color_material.enabled = true (stages are switched while enabled)"))
+        for k, stage in enumerate(cm.history):
+            p = f"color_material.history[{k}]"
+            if not isinstance(stage, ColorMaterialStage):
+                out.append(Problem(p, stage, "must be a {face, mode, color} object"))
+                continue
+            _check_choice(f"{p}.face", stage.face, COLOR_MATERIAL_FACES, out)
+            _check_choice(f"{p}.mode", stage.mode, COLOR_MATERIAL_MODES, out)
+            _check_numbers(f"{p}.color", stage.color, 4, out)
     _check_bool("normalize", scene.normalize, out)
     _check_bool("rescale_normal", scene.rescale_normal, out)
     _check_numbers("modelview", scene.modelview, 16, out)
@@ -447,7 +488,10 @@ def scene_to_json(scene: Scene) -> dict[str, Any]:
     mat = {k: v for k, v in mat.items() if v}
     if mat:
         out["material"] = mat
-    cm = _diff_fields(scene.color_material, ColorMaterial())
+    cm = _diff_fields(scene.color_material, ColorMaterial(), skip=("history",))
+    if scene.color_material.history:
+        cm["history"] = [{"face": st.face, "mode": st.mode, "color": _plain(st.color)}
+                         for st in scene.color_material.history]
     if cm:
         out["color_material"] = cm
     for name in ("normalize", "rescale_normal", "modelview", "projection", "viewport", "shade_model",
@@ -542,8 +586,16 @@ def scene_from_json(data: Mapping[str, Any], *, gl_ranges: bool = True, max_ligh
             if face in ("front", "back")
         })
     if "color_material" in top:
-        kwargs["color_material"] = ColorMaterial(**r.dataclass("color_material", ColorMaterial,
-                                                               top["color_material"]))
+        cm_kwargs = r.dataclass("color_material", ColorMaterial, top["color_material"])
+        if "history" in cm_kwargs:
+            raw = cm_kwargs["history"]
+            if not isinstance(raw, tuple):
+                r.problems.append(Problem("color_material.history", raw, "must be a list of {face, mode, color}"))
+                raw = ()
+            cm_kwargs["history"] = tuple(
+                ColorMaterialStage(**r.dataclass(f"color_material.history[{k}]", ColorMaterialStage, stage))
+                for k, stage in enumerate(raw))
+        kwargs["color_material"] = ColorMaterial(**cm_kwargs)
     if "vertices" in top:
         verts = r.obj("vertices", top["vertices"], ("position", "normal", "color"))
         try:
@@ -582,10 +634,12 @@ def float32_scene(scene: Scene) -> Scene:
     )
     mat = ("ambient", "diffuse", "specular", "emission", "shininess")
     v = scene.vertices
+    history = tuple(_f32_fields(stage, ("color",)) for stage in scene.color_material.history)
     return replace(
         scene,
         lights=lights,
         light_model=_f32_fields(scene.light_model, ("ambient",)),
+        color_material=replace(scene.color_material, history=history),
         material=Materials(_f32_fields(scene.material.front, mat), _f32_fields(scene.material.back, mat)),
         modelview=_f32(scene.modelview),
         projection=_f32(scene.projection),

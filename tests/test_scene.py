@@ -96,3 +96,24 @@ def test_gl_ranges_are_separate_from_structure_rules() -> None:
 def test_every_problem_is_reported_at_once() -> None:
     text = _problem_text({"version": 1, "lights": [{"index": 0, "spot_cutoff": 95, "spot_exponent": -1}]})
     assert "2 problem(s)" in text
+
+
+def test_color_material_history_round_trips_and_is_validated() -> None:
+    from oracle.scene import ColorMaterialStage, effective_material
+
+    data = {"version": 1, "color_material": {"enabled": True, "mode": "ambient", "history": [
+        {"face": "front", "mode": "diffuse", "color": [1.0, 0.0, 0.0, 1.0]}]},
+        "primitive": "points", "vertices": {"position": [[0.0, 0.0, 0.0, 1.0]]}}
+    scene = scene_from_json(data)
+    assert scene.color_material.history == (ColorMaterialStage("front", "diffuse", (1.0, 0.0, 0.0, 1.0)),)
+    assert scene_from_json(scene_to_json(scene)) == scene
+    # the stage's colour stays in what it tracked (front diffuse), the back face is untouched
+    assert effective_material(scene, "front").diffuse == (1.0, 0.0, 0.0, 1.0)
+    assert effective_material(scene, "back").diffuse == (0.8, 0.8, 0.8, 1.0)
+    bad = {**data, "color_material": {"history": [{"face": "front", "mode": "shiny", "color": [1, 0, 0]}]}}
+    with pytest.raises(SceneError) as err:
+        scene_from_json(bad)
+    text = str(err.value)
+    assert "needs color_material.enabled = true" in text
+    assert "color_material.history[0].mode = 'shiny'" in text
+    assert "color_material.history[0].color" in text

@@ -32,7 +32,7 @@ from conformance.backends.probes import (
 from conformance.glcalls import ENUMS, GLenum
 from oracle.geometry import eye_light, matrix, window_coordinates
 from oracle.lighting import Shading, shade
-from oracle.scene import MAX_LIGHTS, WHITE, Light, Material, Materials, Scene
+from oracle.scene import MAX_LIGHTS, WHITE, Light, Material, Materials, Scene, effective_material
 
 _LIGHT0 = ENUMS["GL_LIGHT0"]
 
@@ -107,13 +107,15 @@ def oracle_state(scene: Scene, max_lights: int = MAX_LIGHTS) -> dict[str, Any]:
             "constant_attenuation": light.constant_attenuation, "linear_attenuation": light.linear_attenuation,
             "quadratic_attenuation": light.quadratic_attenuation, "enabled": bool(light.enabled)}
     material = {}
+    history = scene.color_material.history
+    current = history[-1].color if history else WHITE  # the current colour when the state is queried
     for face in ("front", "back"):
-        m = getattr(scene.material, face)
+        m = effective_material(scene, face)
         entry = {name: list(getattr(m, name)) for name in ("ambient", "diffuse", "specular", "emission")}
         entry["shininess"] = m.shininess
         for name in ("ambient", "diffuse", "specular", "emission"):
             if scene.color_material.tracks(face, name):
-                entry[name] = list(WHITE)  # enabling GL_COLOR_MATERIAL copies the current colour, white
+                entry[name] = list(current)  # enabling or switching GL_COLOR_MATERIAL copies the current colour
         material[face] = entry
     lm = scene.light_model
     return {"max_lights": max_lights, "lights": lights, "material": material, "lighting": scene.lighting,

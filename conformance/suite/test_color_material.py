@@ -1,11 +1,13 @@
-"""glColorMaterial: the current colour replaces the chosen material colours of the chosen faces."""
+"""glColorMaterial: the current colour replaces the chosen material colours of the chosen faces, in every face
+and mode; and switched while enabled, the colours the earlier modes tracked stay in the material."""
 
 from __future__ import annotations
 
 import pytest
 from hypothesis import example, given
 
-from conformance.feature_scenes import VIEW, color_material
+from conformance.expectations import deviation_scene
+from conformance.feature_scenes import VIEW, color_material, color_material_switching
 from oracle.scene import ColorMaterial, Light, Scene, Vertices
 
 pytestmark = pytest.mark.color_material
@@ -24,3 +26,13 @@ pytestmark = pytest.mark.color_material
 @given(scene=color_material())
 def test_color_material(litmus, scene: Scene) -> None:
     litmus.check(scene)
+
+
+@given(scene=color_material_switching())
+def test_color_material_switching(litmus, scene: Scene) -> None:
+    litmus.check(scene)
+
+
+def test_color_material_regression_found_in_mesa(litmus) -> None:
+    """Diffuse tracks red, then the mode switches to ambient: diffuse must stay red (Mesa 22.3 leaves it white)."""
+    litmus.check(deviation_scene("color-material-switch-drops-color"))
