@@ -74,13 +74,15 @@ def test_llvmpipe_passes_the_features_it_implements_right(tmp_path: Path) -> Non
 
 @pytest.mark.parametrize("deviation", load_expectations("osmesa-llvmpipe")["deviations"], ids=lambda d: d["name"])
 def test_known_mesa_deviation_is_still_reported(deviation: dict) -> None:
-    """Each documented Mesa deviation must still fail, on both vertex probes (and is explained in the file)."""
+    """Each documented Mesa deviation must still fail, on every probe that can see it (and is explained)."""
     scene = scene_from_json(deviation["scene"])
     shading = oracle_shading(scene)
     backend = open_backend("osmesa-llvmpipe")
     try:
-        for probe in (backend.feedback, backend.point_probe):
-            judgement = judge_vertices(scene, probe([scene])[0], shading)
+        probes = {"feedback": backend.feedback, "point": backend.point_probe}
+        assert deviation["probes"]
+        for name in deviation["probes"]:
+            judgement = judge_vertices(scene, probes[name]([scene])[0], shading)
             assert judgement.status == Status.FAIL, (deviation["name"], judgement.as_dict())
             assert judgement.worst_ratio > 10.0
     finally:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import pytest
 from hypothesis import example, given
 
+from conformance.expectations import deviation_scene
 from conformance.feature_scenes import VIEW, two_sided
 from oracle.scene import Light, LightModel, Material, Materials, Scene, Vertices
 
@@ -26,3 +27,8 @@ pytestmark = pytest.mark.two_sided
 @given(scene=two_sided())
 def test_two_sided(litmus, scene: Scene) -> None:
     litmus.check(scene)
+
+
+def test_two_sided_regression_found_in_mesa(litmus) -> None:
+    """Back shininess 0, front not: 0^0 = 1 must hold on the back face where n.h <= 0 < n.VP."""
+    litmus.check(deviation_scene("back-face-zero-shininess-lit-pow"))
