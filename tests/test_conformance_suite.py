@@ -66,7 +66,8 @@ def test_deliberate_defect_is_caught_by_its_feature(tmp_path: Path, defect: str,
 
 
 def test_llvmpipe_passes_the_features_it_implements_right(tmp_path: Path) -> None:
-    features = "diffuse,spot_cutoff,two_sided,light_transform,state_queries,gl_errors,shading_interpolation"
+    # two_sided, color_material, specular_* and vertex_w hold Mesa's known deviations (conformance/expectations)
+    features = "diffuse,spot_cutoff,light_transform,rescale_normal,state_queries,gl_errors,shading_interpolation"
     code, results, log = litmus_run(tmp_path, "--backend", "osmesa-llvmpipe", "--features", features)
     assert code == 0, log[-3000:]
     assert set(statuses_by_feature(results)) == set(features.split(","))
