@@ -6,8 +6,10 @@ from __future__ import annotations
 
 import os
 
-from hypothesis import settings
+from hypothesis import Phase, settings
 
-settings.register_profile("litmus-self-ci", derandomize=True, database=None, deadline=None, print_blob=True)
+# no explain phase: on a slow reference test it can take minutes and CI prints the failing example anyway
+settings.register_profile("litmus-self-ci", derandomize=True, database=None, deadline=None, print_blob=True,
+                          phases=(Phase.explicit, Phase.reuse, Phase.generate, Phase.target, Phase.shrink))
 if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
     settings.load_profile("litmus-self-ci")

@@ -157,9 +157,13 @@ def test_reference_is_independent_of_the_oracle() -> None:
 @settings(max_examples=15, deadline=None, database=None)
 @given(S.scenes(max_vertices=3))
 def test_reference_converged_at_50_digits(scene: Scene) -> None:
-    """50 and 80 digits agree to 40 digits: the reference's own rounding is far below a float64 ulp."""
+    """50 and 80 digits agree to 40 digits: the reference's own rounding is far below a float64 ulp.
+
+    Vertices on a discontinuity are left out: at an exact tie (a cutoff of 0 with the vertex on the axis, so
+    P_iV.s = cos 0 = 1 exactly) the working precision's last digit decides the side, at 50 as at 80 digits.
+    """
     a, b = reference_shade(scene, digits=50), reference_shade(scene, digits=80)
-    ok = ~a.undefined_any
+    ok = ~a.undefined_any & ~shade(scene, error_model=FLOAT64).ambiguous
     assert np.array_equal(ok, ~b.undefined_any)
     with mp.workdps(80):
         for face in ("front", "back"):
