@@ -543,7 +543,6 @@ class _Reader:
         return kwargs
 
 
-_LIGHT_KEYS = tuple(f.name for f in fields(Light))
 _TOP_KEYS = ("version", *tuple(f.name for f in fields(Scene)))
 
 
