@@ -75,9 +75,11 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=_cmd_bench_oracle)
 
+    from conformance.run import add_report_subcommand
     from conformance.run import add_subcommand as add_run
 
     add_run(sub)
+    add_report_subcommand(sub)
     try:
         from conformance.backends import cli as backends_cli
     except ImportError:

@@ -31,6 +31,25 @@ def add_subcommand(sub: Any) -> None:
     p.set_defaults(func=run_command)
 
 
+def add_report_subcommand(sub: Any) -> None:
+    p = sub.add_parser("report", help="rebuild a run's HTML report from its stored results (also after a killed run)")
+    p.add_argument("report_dir", metavar="DIR", help="the directory a litmus run wrote (results*.jsonl)")
+    p.set_defaults(func=report_command)
+
+
+def report_command(args: argparse.Namespace) -> int:
+    from conformance.report import write_report
+
+    report_dir = Path(args.report_dir)
+    if not any(report_dir.glob("results*.jsonl")):
+        print(f"litmus report: {report_dir}: no results*.jsonl here (is it a litmus run's report directory?)",
+              file=sys.stderr)
+        return 2
+    summary = write_report(report_dir)
+    print(f"litmus: {summary}  report: {report_dir / 'index.html'}")
+    return 0
+
+
 def _features(text: str) -> list[str]:
     names = [f.strip() for f in text.split(",") if f.strip()]
     unknown = [f for f in names if f not in FEATURES]

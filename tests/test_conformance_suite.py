@@ -99,3 +99,22 @@ def test_xdist_workers_write_their_own_results_and_the_report_merges_them(tmp_pa
     assert files == ["results-gw0.jsonl", "results-gw1.jsonl"]
     assert set(statuses_by_feature(results)) == {"diffuse", "emission", "gl_errors"}
     assert len(results["backends"]) == 2  # one run record per worker
+
+
+def test_report_rebuilds_from_a_killed_runs_results(tmp_path: Path) -> None:
+    """A run killed mid-write leaves results.jsonl with a torn last line; `litmus report` still builds a page."""
+    _, results, _ = litmus_run(tmp_path, "--backend", "tests.broken_backends:NoSpotExponent", "--features",
+                               "spot_exponent_direction")
+    report = tmp_path / "report"
+    (report / "index.html").unlink()
+    with (report / "results.jsonl").open("a") as f:
+        f.write('{"type": "case", "feature": "diff')  # the line a killed run was writing
+    proc = subprocess.run([sys.executable, "-m", "conformance.cli", "report", str(report)], cwd=ROOT,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    html = (report / "index.html").read_text()
+    fails = sum(c["status"] == "fail" for c in results["cases"])
+    assert fails and f"{fails} fail" in html and 'id="spot_exponent_direction"' in html
+    empty = subprocess.run([sys.executable, "-m", "conformance.cli", "report", str(tmp_path)], cwd=ROOT,
+                           capture_output=True, text=True, timeout=300)
+    assert empty.returncode == 2 and "no results*.jsonl" in empty.stderr
