@@ -17,7 +17,15 @@ from typing import Any
 
 import numpy as np
 
-from conformance.judge import Judgement, PixelJudgement, Status, judge_image, judge_vertices, oracle_shading
+from conformance.judge import (
+    Judgement,
+    PixelJudgement,
+    Status,
+    judge_image,
+    judge_vertices,
+    oracle_shading,
+    verdict_of_probe_status,
+)
 from oracle.scene import Scene, scene_to_json
 
 VERTEX_PROBES = ("feedback", "point")
@@ -189,7 +197,7 @@ class Check:
         __tracebackhide__ = True
         result = self.session.run_probe("point", scene)
         if result.status not in ("ok", "gl-error"):
-            judgement = Judgement(_status(result.status), "state", detail=result.detail)
+            judgement = Judgement(verdict_of_probe_status(result.status), "state", detail=result.detail)
             self._record(scene, judgement, result)
             raise AssertionError(failure_message(self.feature, self.session.backend_name, scene, [judgement]))
         problems = []
@@ -237,10 +245,6 @@ def _target(judgement: Judgement) -> None:
         return
     if currently_in_test_context() and np.isfinite(judgement.worst_ratio):
         target(judgement.worst_ratio, label=f"{judgement.probe}: error / tolerance")
-
-
-def _status(label: str) -> Status:
-    return {"error": Status.CRASH}.get(label) or Status.from_label(label)
 
 
 def _lookup(state: Any, path: str) -> Any:

@@ -59,6 +59,11 @@ _RESULT_STATUS = {"ok": Status.PASS, "crash": Status.CRASH, "timeout": Status.TI
                   "unsupported": Status.UNSUPPORTED, "error": Status.CRASH}
 
 
+def verdict_of_probe_status(status: str) -> Status:
+    """The verdict for a probe that did not return "ok" data (an unknown or "error" status counts as a crash)."""
+    return _RESULT_STATUS.get(status, Status.CRASH)
+
+
 @dataclass
 class Mismatch:
     """One vertex outside its tolerance: what was expected, what came, and why it was allowed or not."""
@@ -136,7 +141,7 @@ def judge_vertices(scene: Scene, result: Any, shading: Shading | None = None) ->
     """Judge a feedback or point-probe result (see conformance.backends.base.ProbeResult)."""
     probe = result.probe
     if result.status != "ok":
-        return Judgement(_RESULT_STATUS.get(result.status, Status.CRASH), probe, detail=result.detail or "")
+        return Judgement(verdict_of_probe_status(result.status), probe, detail=result.detail or "")
     shading = shading or oracle_shading(scene)
     observed = np.asarray(result.colors, dtype=np.float64)
     n = len(scene.vertices)
@@ -281,7 +286,7 @@ def expected_image(scene: Scene, width: int, height: int, shading: Shading | Non
 def judge_image(scene: Scene, result: Any, shading: Shading | None = None) -> PixelJudgement:
     """Judge an 8-bit image probe against the interpolated oracle colours with the two limits of PIXEL_RULE."""
     if result.status != "ok":
-        return PixelJudgement(_RESULT_STATUS.get(result.status, Status.CRASH), "image", rule=PIXEL_RULE,
+        return PixelJudgement(verdict_of_probe_status(result.status), "image", rule=PIXEL_RULE,
                               detail=result.detail or "")
     observed = np.asarray(result.image, dtype=np.float64)
     height, width = observed.shape[:2]
