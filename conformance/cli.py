@@ -80,6 +80,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_run(sub)
     add_report_subcommand(sub)
+    from conformance.fixtures.cli import add_subcommand as add_fixtures
+
+    add_fixtures(sub)
     try:
         from conformance.backends import cli as backends_cli
     except ImportError:
