@@ -136,8 +136,13 @@ class Session:
         out = {}
         for name, pixels in pictures.items():
             path = folder / f"{stem}-{name}.png"
-            Image.fromarray(pixels[::-1]).save(path)  # GL rows are bottom-up
+            Image.fromarray(np.ascontiguousarray(pixels[::-1, :, :3])).save(path)  # GL rows are bottom-up; RGB
             out[name] = f"images/{path.name}"
+        # the judged values themselves (bottom-up, as GL), for the report's heatmap, magnifier and pixel readout
+        np.savez_compressed(folder / f"{stem}-pixels.npz", expected=judgement.expected_image.astype(np.float32),
+                            observed=np.asarray(observed, dtype=np.float32),
+                            limit=judgement.tolerance_image.astype(np.float32), mask=judgement.judged_mask)
+        out["pixels"] = f"images/{stem}-pixels.npz"
         return out
 
     def close(self) -> None:

@@ -89,6 +89,27 @@ def _option(config: pytest.Config, name: str, ini: str) -> str | None:
     return value if value is not None else (config.getini(ini) or None)
 
 
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None):
+    """At each feature module's end, rewrite the HTML report (without charts), so a killed run leaves one."""
+    yield
+    if "litmus" not in getattr(item, "fixturenames", ()):
+        return
+    if nextitem is not None and getattr(nextitem, "module", None) is getattr(item, "module", None):
+        return
+    report_dir = _option(item.config, "--litmus-report", "litmus_report")
+    if report_dir:
+        from conformance.report import write_report
+
+        try:
+            write_report(report_dir, final=False)
+        except Exception as exc:  # the report must never stop the run it reports on
+            import warnings
+
+            warnings.warn(f"litmus: report not rewritten: {type(exc).__name__}: {exc}", pytest.PytestWarning,
+                          stacklevel=1)
+
+
 @pytest.fixture(scope="session")
 def litmus_session(request: pytest.FixtureRequest):  # -> conformance.harness.Session
     from conformance.harness import Session

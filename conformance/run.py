@@ -32,22 +32,46 @@ def add_subcommand(sub: Any) -> None:
 
 
 def add_report_subcommand(sub: Any) -> None:
-    p = sub.add_parser("report", help="rebuild a run's HTML report from its stored results (also after a killed run)")
-    p.add_argument("report_dir", metavar="DIR", help="the directory a litmus run wrote (results*.jsonl)")
+    p = sub.add_parser("report", help="rebuild a run's HTML report from its stored results (also after a killed run), "
+                       "or compare several runs")
+    p.add_argument("inputs", nargs="+", metavar="RESULTS",
+                   help="a run's report directory (results*.jsonl), a results*.jsonl or a results.json; with one "
+                   "directory and no --out the report is rebuilt in place")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="write the report here; several inputs give a comparison (changes first) with each run's "
+                   "report under DIR/runs/")
     p.set_defaults(func=report_command)
 
 
 def report_command(args: argparse.Namespace) -> int:
-    from conformance.report import write_report
+    from conformance.report import ReportInputError, build_report, write_report
 
-    report_dir = Path(args.report_dir)
-    if not any(report_dir.glob("results*.jsonl")):
-        print(f"litmus report: {report_dir}: no results*.jsonl here (is it a litmus run's report directory?)",
-              file=sys.stderr)
+    inputs = [Path(p) for p in args.inputs]
+    try:
+        if args.out is None:
+            if len(inputs) > 1 or not inputs[0].is_dir():
+                print("litmus report: --out DIR is needed unless a single report directory is rebuilt in place",
+                      file=sys.stderr)
+                return 2
+            out = inputs[0]
+            summary = write_report(out)
+        else:
+            out = Path(args.out)
+            summary = build_report(inputs, out)
+    except ReportInputError as exc:
+        print(f"litmus report: {exc}", file=sys.stderr)
         return 2
-    summary = write_report(report_dir)
-    print(f"litmus: {summary}  report: {report_dir / 'index.html'}")
+    print(f"litmus: {summary}  report: {out / 'index.html'}")
     return 0
+
+
+def _version(distribution: str) -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version(distribution)
+    except PackageNotFoundError:
+        return "not installed"
 
 
 def _features(text: str) -> list[str]:
@@ -72,11 +96,13 @@ def run_command(args: argparse.Namespace) -> int:
     for old in report_dir.glob("results*.jsonl"):
         old.unlink()
     command = ["litmus", "run", *sys.argv[2:]] if sys.argv[1:2] == ["run"] else ["litmus", "run"]
-    (report_dir / "run.json").write_text(json.dumps({
+    meta = {
         "backend": args.backend, "profile": args.profile, "features": features or list(FEATURES),
         "probes": args.probe or list(PROBES), "command": " ".join(shlex.quote(c) for c in command),
-        "started": time.time(),
-    }, indent=1))
+        "started": time.time(), "litmus_version": _version("litmus"),
+        "libraries": {name: _version(name) for name in ("numpy", "hypothesis", "pytest", "PyOpenGL", "mpmath")},
+    }
+    (report_dir / "run.json").write_text(json.dumps(meta, indent=1))
     pytest_args = ["--pyargs", "conformance.suite", "--backend", args.backend, "--hypothesis-profile", args.profile,
                    "--litmus-report", str(report_dir), "-p", "no:cacheprovider", "-q", "-rN"]
     for probe in args.probe or ():
@@ -93,6 +119,8 @@ def run_command(args: argparse.Namespace) -> int:
     wall = time.time() - started
     from conformance.report import write_report
 
+    (report_dir / "run.json").write_text(json.dumps({**meta, "wall_s": wall, "finished": time.time(),
+                                                     "pytest_exit": int(code)}, indent=1))
     summary = write_report(report_dir, wall_s=wall)
     print(f"litmus: {summary}  report: {report_dir / 'index.html'}")
     if code == pytest.ExitCode.OK:

@@ -1,47 +1,66 @@
-"""The HTML report of a conformance run, built only from the stored results (results*.jsonl).
+"""The HTML report of conformance runs, built only from the stored results (results*.jsonl / results.json).
 
-Because it reads nothing but stored results, a report can be rebuilt after the fact, and a run that was
-killed still gives a report of what finished.
+Because it reads nothing but stored results, a report can be rebuilt after the fact, a run that was killed
+still gives a report of what finished, and several runs can be compared. The site is static and
+self-contained: ``index.html`` opens from disk, readable without JavaScript (which only adds the
+expected/observed slider, the magnifier and the filters).
+
+One run in directory D::
+
+    D/index.html            run information, conformance matrix, ambiguity, crashes, charts, minimal scenes
+    D/features/<f>.html     every non-passing case of feature f on its own anchor (the first MAX_FAILURES_SHOWN
+                            in full, the rest listed)
+    D/scenes/ heat/ pixels/ charts/ static/    scenes as JSON, heatmaps, pixel values, charts, CSS and JS
+    D/images/ bench/        written by the harness and by ``litmus bench`` (copied when D is a new directory)
+
+Several runs: OUT/index.html compares them (changes first) and OUT/runs/<k>-<label>/ holds each run's report.
 """
 
 from __future__ import annotations
 
 import json
+import os
+import shutil
 import time
-from collections import defaultdict
+from collections import Counter
 from pathlib import Path
 from typing import Any
 
 from conformance.judge import Status
+from conformance.report import charts, images, summary
+from conformance.report.load import ReportInputError, RunData, load_run
+from oracle.scene import json_text
 
-MAX_FAILURES_SHOWN = 20  # per feature; the rest are listed by test and ratio only
+__all__ = ["MAX_FAILURES_SHOWN", "ReportInputError", "build_report", "load_results", "load_run", "write_report"]
+
+MAX_FAILURES_SHOWN = 20  # per feature; the rest are listed by test, probe, status and ratio
+STATIC = Path(__file__).parent / "static"
 
 
 def load_results(report_dir: Path) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     """(run records, case records) from every results*.jsonl in the directory; a torn last line is skipped."""
-    runs, cases = [], []
-    for path in sorted(report_dir.glob("results*.jsonl")):
-        for line in path.read_text(encoding="utf-8").splitlines():
-            try:
-                record = json.loads(line)
-            except json.JSONDecodeError:
-                continue  # the line a killed run was writing
-            (runs if record.get("type") == "run" else cases).append(record)
-    return runs, cases
+    data = load_run(Path(report_dir))
+    return data.runs, data.cases
 
 
-def _matrix(cases: list[dict[str, Any]]) -> dict[str, dict[str, dict[str, Any]]]:
-    cells: dict[str, dict[str, dict[str, Any]]] = defaultdict(dict)
-    for c in cases:
-        cell = cells[c["feature"]].setdefault(c["probe"], {"counts": defaultdict(int), "worst": 0.0,
-                                                           "status": Status.PASS.label})
-        cell["counts"][c["status"]] += 1
-        ratio = c.get("worst_ratio") or 0.0
-        if c["status"] in ("pass", "fail", "ambiguous") and ratio > cell["worst"]:
-            cell["worst"] = ratio
-        if Status.from_label(c["status"]) > Status.from_label(cell["status"]):
-            cell["status"] = c["status"]
-    return cells
+def _write(path: Path, text: str) -> None:
+    """Atomic: a reader (or a run killed meanwhile) sees the old file or the new one, never half of one."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def _environment():  # -> jinja2.Environment
+    import jinja2
+
+    env = jinja2.Environment(loader=jinja2.PackageLoader("conformance.report", "templates"),
+                             autoescape=jinja2.select_autoescape(["html", "j2"]), trim_blocks=True,
+                             lstrip_blocks=True, undefined=jinja2.ChainableUndefined)
+    env.filters["fmt"] = lambda v, spec="%.6g": "—" if v is None else spec % v
+    env.filters["vec"] = lambda vs, spec="%.6f": " ".join(spec % v for v in (vs or []))
+    env.filters["when"] = lambda t: time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime(t)) if t else "—"
+    return env
 
 
 def _c_source(scene: dict[str, Any]) -> str:
@@ -54,53 +73,179 @@ def _c_source(scene: dict[str, Any]) -> str:
         return f"/* C rendering unavailable: {type(exc).__name__}: {exc} */"
 
 
-def write_report(report_dir: Path, wall_s: float | None = None) -> str:
-    """Write results.json and index.html into report_dir; return a one-line summary."""
-    import jinja2
+def _copy_inputs(data: RunData, out: Path) -> None:
+    """Images and bench charts next to the new report, so the site stays self-contained."""
+    if data.base.resolve() == out.resolve():
+        return
+    for name in ("images", "bench"):
+        if (data.base / name).is_dir():
+            shutil.copytree(data.base / name, out / name, dirs_exist_ok=True)
+    if (data.base / "run.json").is_file() and not (out / "run.json").exists():
+        shutil.copy2(data.base / "run.json", out / "run.json")
 
-    report_dir = Path(report_dir)
-    runs, cases = load_results(report_dir)
-    meta_path = report_dir / "run.json"
-    meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
-    if wall_s is not None:
-        meta["wall_s"] = wall_s
-    totals: dict[str, int] = defaultdict(int)
-    for c in cases:
-        totals[c["status"]] += 1
-    failures_by_feature: dict[str, list[dict[str, Any]]] = defaultdict(list)
-    scenes_dir = report_dir / "scenes"
+
+def _prepare_cases(data: RunData, out: Path, backend: str) -> dict[str, list[dict[str, Any]]]:
+    """Ids, minimal flags, scene files for every non-passing case; full detail for those shown."""
+    cases = data.cases
     for k, c in enumerate(cases):
-        if c["status"] == "pass" or "scene" not in c:
-            continue
         c["id"] = f"case-{k}"
-        failures_by_feature[c["feature"]].append(c)
-    last_failure = {}
-    for c in cases:  # hypothesis replays the minimal failing example last: that record is the minimal scene
-        if c["status"] == "fail" and "scene" in c:
-            last_failure[(c["test"], c["probe"])] = c["id"]
-    for c in cases:
-        c["minimal"] = last_failure.get((c.get("test"), c.get("probe"))) == c.get("id")
-    for items in failures_by_feature.values():
-        items.sort(key=lambda c: (not c["minimal"], -Status.from_label(c["status"]), -(c.get("worst_ratio") or 0.0)))
-        for c in items[:MAX_FAILURES_SHOWN]:
-            scenes_dir.mkdir(exist_ok=True)
-            path = scenes_dir / f"{c['id']}.json"
-            path.write_text(json.dumps(c["scene"], indent=1))
-            c["scene_file"] = f"scenes/{path.name}"
-            c["scene_text"] = json.dumps(c["scene"], indent=1)
-            c["c_source"] = _c_source(c["scene"])
-            c["replay"] = f"litmus probe --backend {c['backend']} --probe {c['probe']} {path}"
+        c["page"] = f"features/{c['feature']}.html#{c['id']}"
+    summary.mark_minimal(cases)
+    failures = summary.failures_by_feature(cases)
+    scale_needed = False
+    for items in failures.values():
+        for rank, c in enumerate(items):
+            if "scene" in c:
+                c["scene_file"] = f"scenes/{c['id']}.json"
+                _write(out / c["scene_file"], json_text(c["scene"]))
+                c["replay"] = (f"litmus probe --backend {c.get('backend') or backend} --probe "
+                               f"{'point' if c['probe'] == 'state' else c['probe']} {out / c['scene_file']}")
+            if rank >= MAX_FAILURES_SHOWN:
+                continue
             c["shown"] = True
-    (report_dir / "results.json").write_text(json.dumps({"run": meta, "backends": runs, "cases": cases},
-                                                        default=str))
-    env = jinja2.Environment(loader=jinja2.PackageLoader("conformance.report", "templates"),
-                             autoescape=jinja2.select_autoescape(["html"]))
-    from conformance.expectations import load_expectations
+            c["rule_numbers"] = summary.rule_numbers(c)
+            c["show_rule"] = c["status"] in ("pass", "fail", "ambiguous")
+            c["problem"] = summary.problem(c) if c["status"] in summary.PROBLEM_STATUSES else None
+            if "scene" in c:
+                c["scene_text"] = json_text(c["scene"])
+                c["c_source"] = _c_source(c["scene"])
+            if c.get("images"):
+                px = images.load_pixels(data.base, c)
+                if px is not None:
+                    images.write_heatmap(px, out / "heat" / f"{c['id']}.png")
+                    c["heatmap"] = f"heat/{c['id']}.png"
+                    _write(out / "pixels" / f"{c['id']}.js", images.pixel_script(c["id"], px, c.get("worst_pixel")))
+                    c["pixels_js"] = f"pixels/{c['id']}.js"
+                    c["worst_values"] = images.worst_pixel_values(px, c.get("worst_pixel"))
+                    c["has_limit"] = bool(px["limit"].any())
+                    c["rule_numbers"] = summary.pixel_rule_numbers(px, c.get("worst_values"))
+                    scale_needed = True
+    if scale_needed and not (out / "static" / "colour-scale.svg").exists():
+        images.write_colour_scale(out / "static" / "colour-scale.svg")
+        images.write_heat_lut(out / "static" / "heat-lut.js")
+    return failures
 
-    known = load_expectations(meta.get("backend", ""))["deviations"]
-    html = env.get_template("index.html.j2").render(
-        meta=meta, known=known, probes=("feedback", "point", "image", "state"), runs=runs, totals=dict(totals),
-        matrix=_matrix(cases), failures=failures_by_feature, statuses=[s.label for s in Status],
-        generated=time.strftime("%Y-%m-%d %H:%M:%S"), max_shown=MAX_FAILURES_SHOWN)
-    (report_dir / "index.html").write_text(html, encoding="utf-8")
-    return ", ".join(f"{n} {s}" for s, n in sorted(totals.items(), key=lambda kv: Status.from_label(kv[0])))
+
+def _copy_static(out: Path) -> None:
+    (out / "static").mkdir(parents=True, exist_ok=True)
+    for f in STATIC.iterdir():
+        if f.is_file():
+            shutil.copy2(f, out / "static" / f.name)
+
+
+def _run_info(data: RunData) -> dict[str, Any]:
+    meta = data.meta
+    first = data.runs[0] if data.runs else {}
+    profile = meta.get("profile") or ""
+    command = meta.get("command") or ""
+    if "--hypothesis-seed" in command:
+        seed = "fixed by --hypothesis-seed in the command"
+    elif profile in ("ci", "calibrate"):
+        seed = "derandomised: a fixed seed per test, the same examples every run"
+    elif profile:
+        seed = "random per test (hypothesis prints it for a failure; add --hypothesis-seed=N to fix it)"
+    else:
+        seed = "—"
+    return {"backend": data.backend, "info": first.get("info") or {}, "open_error": first.get("open_error"),
+            "host": first.get("host"), "python": first.get("python"), "workers": len(data.runs),
+            "profile": profile, "seed": seed, "started": meta.get("started") or first.get("started"),
+            "wall_s": meta.get("wall_s"), "command": command, "finished": meta.get("finished"),
+            "litmus": meta.get("litmus_version") or _litmus_version(), "libraries": meta.get("libraries") or {},
+            "features": meta.get("features"), "probes": meta.get("probes"), "torn_lines": data.torn_lines,
+            "sources": data.sources}
+
+
+def _litmus_version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("litmus")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
+
+
+def _totals(cases: list[dict[str, Any]]) -> dict[str, int]:
+    return dict(Counter(c["status"] for c in cases))
+
+
+def _summary_line(cases: list[dict[str, Any]]) -> str:
+    totals = _totals(cases)
+    return ", ".join(f"{n} {s}" for s, n in sorted(totals.items(), key=lambda kv: Status.from_label(kv[0]))) \
+        or "no cases"
+
+
+def render_run(data: RunData, out: Path, *, charts_too: bool = True, up: str = "") -> str:
+    """Write one run's report into ``out`` (index, feature pages, results.json); return a one-line summary."""
+    out.mkdir(parents=True, exist_ok=True)
+    _copy_inputs(data, out)
+    _copy_static(out)
+    from conformance.expectations import load_expectations
+    from conformance.plugin import FEATURES
+
+    backend = data.backend
+    failures = _prepare_cases(data, out, backend)
+    error_chart = charts_too and charts.error_distribution(data.cases, out / "charts" / "errors.svg")
+    bench, bench_problems = charts.bench_charts(out)
+    info = _run_info(data)
+    known = load_expectations(backend)["deviations"] if backend else []
+    context = {"run": info, "known": known, "probes": summary.PROBES, "statuses": [s.label for s in Status],
+               "totals": _totals(data.cases), "matrix": summary.matrix(data.cases), "failures": failures,
+               "ambiguity": summary.ambiguity(data.cases), "features_described": FEATURES,
+               "problems": [c for c in data.cases if c["status"] in summary.PROBLEM_STATUSES],
+               "error_chart": "charts/errors.svg" if error_chart else None, "bench": bench,
+               "bench_problems": bench_problems, "generated": time.time(), "max_shown": MAX_FAILURES_SHOWN,
+               "up": up, "n_cases": len(data.cases)}
+    env = _environment()
+    _write(out / "results.json", json.dumps({"run": data.meta, "backends": data.runs, "cases": data.cases},
+                                            default=str))
+    for feature, items in failures.items():
+        _write(out / "features" / f"{feature}.html",
+               env.get_template("feature.html.j2").render(root="../", feature=feature, items=items, **context))
+    _write(out / "index.html", env.get_template("index.html.j2").render(root="", **context))
+    return _summary_line(data.cases)
+
+
+def write_report(report_dir: Path, wall_s: float | None = None, *, final: bool = True) -> str:
+    """Write results.json, index.html and the feature pages into report_dir; return a one-line summary.
+
+    ``final=False`` is the cheap rewrite done while a run goes on: the same pages without the charts.
+    """
+    report_dir = Path(report_dir)
+    data = load_run(report_dir)
+    if wall_s is not None:
+        data.meta["wall_s"] = wall_s
+    return render_run(data, report_dir, charts_too=final)
+
+
+def _label(data: RunData, k: int) -> str:
+    safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in (data.backend or data.label))
+    return f"{k + 1}-{safe}"[:80]
+
+
+def build_report(inputs: list[Path], out: Path) -> str:
+    """A report of one or more stored runs (directories, results*.jsonl or results.json) in ``out``.
+
+    One input: that run's report. Several: a comparison page (changes between consecutive inputs first,
+    then the matrix per run) with each run's own report under runs/. Raises ReportInputError naming the file.
+    """
+    out = Path(out)
+    loaded = [load_run(Path(p)) for p in inputs]  # every input checked before anything is written
+    if len(loaded) == 1:
+        return render_run(loaded[0], out)
+    out.mkdir(parents=True, exist_ok=True)
+    _copy_static(out)
+    runs = []
+    for k, data in enumerate(loaded):
+        folder = _label(data, k)
+        line = render_run(data, out / "runs" / folder, up="../../")
+        runs.append({"folder": f"runs/{folder}", "label": f"{k + 1}: {data.backend or data.label}",
+                     "run": _run_info(data), "matrix": summary.matrix(data.cases), "summary": line,
+                     "source": str(inputs[k])})
+    comparisons = [{"before": runs[k - 1], "after": runs[k], **summary.changes(loaded[k - 1].cases, loaded[k].cases)}
+                   for k in range(1, len(runs))]
+    features = sorted({f for r in runs for f in r["matrix"]})
+    html = _environment().get_template("compare.html.j2").render(
+        root="", runs=runs, comparisons=comparisons, features=features, probes=summary.PROBES,
+        statuses=[s.label for s in Status], generated=time.time())
+    _write(out / "index.html", html)
+    return "; ".join(f"{r['label']}: {r['summary']}" for r in runs)

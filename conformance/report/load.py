@@ -1,0 +1,124 @@
+"""Reading stored results: a run directory (results*.jsonl), a results*.jsonl file or a results.json file.
+
+A torn *last* line of a results*.jsonl is what a killed run leaves and is skipped (and counted); anything
+else that is not a litmus results record is an error naming the file and line.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from conformance.judge import Status
+
+CASE_FIELDS = ("feature", "test", "probe", "status")
+DERIVED_FIELDS = ("id", "minimal", "shown", "scene_file", "scene_text", "c_source", "replay", "page", "heatmap",
+                  "pixels_js", "rule_numbers")  # added by the report itself, dropped when a results.json is re-read
+
+
+class ReportInputError(Exception):
+    """A report input that is missing or is not litmus results; the message names the file."""
+
+
+@dataclass
+class RunData:
+    """One run's stored results and where they came from (images are relative to ``base``)."""
+
+    label: str
+    base: Path  # the directory image and bench paths are relative to
+    meta: dict[str, Any] = field(default_factory=dict)  # run.json: backend, profile, command, started, wall_s
+    runs: list[dict[str, Any]] = field(default_factory=list)  # "run" records: GL strings, host, libraries
+    cases: list[dict[str, Any]] = field(default_factory=list)
+    torn_lines: int = 0  # torn last lines skipped (a killed run)
+    sources: list[str] = field(default_factory=list)
+
+    @property
+    def backend(self) -> str:
+        return self.meta.get("backend") or next((r.get("backend") for r in self.runs if r.get("backend")), "")
+
+
+def _check_case(record: Any, where: str) -> None:
+    if not isinstance(record, dict):
+        raise ReportInputError(f"{where}: not a litmus results record (a JSON object was expected)")
+    if record.get("type") == "run":
+        return
+    missing = [k for k in CASE_FIELDS if k not in record]
+    if record.get("type") != "case" or missing:
+        raise ReportInputError(f"{where}: not a litmus case record (type {record.get('type')!r}; "
+                               f"missing {', '.join(missing) or 'nothing'}; expected type 'case' with "
+                               f"{', '.join(CASE_FIELDS)})")
+    try:
+        Status.from_label(str(record["status"]))
+    except KeyError:
+        raise ReportInputError(f"{where}: status {record['status']!r} is not one of "
+                               f"{', '.join(s.label for s in Status)}") from None
+
+
+def _read_jsonl(path: Path, data: RunData) -> None:
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ReportInputError(f"{path}: cannot be read: {exc}") from None
+    for number, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        try:
+            record = json.loads(line)
+        except json.JSONDecodeError as exc:
+            if number == len(lines):
+                data.torn_lines += 1  # the line a killed run was writing
+                continue
+            raise ReportInputError(f"{path}, line {number}: torn or invalid JSON ({exc.msg}) before the last "
+                                   "line; only the last line of a killed run may be incomplete") from None
+        _check_case(record, f"{path}, line {number}")
+        (data.runs if record.get("type") == "run" else data.cases).append(record)
+    data.sources.append(str(path))
+
+
+def _read_meta(directory: Path) -> dict[str, Any]:
+    path = directory / "run.json"
+    if not path.exists():
+        return {}
+    try:
+        meta = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ReportInputError(f"{path}: not valid JSON: {exc}") from None
+    if not isinstance(meta, dict):
+        raise ReportInputError(f"{path}: not a litmus run.json (a JSON object was expected)")
+    return meta
+
+
+def load_run(path: Path, label: str | None = None) -> RunData:
+    """One run from a report directory, a results*.jsonl or a results.json; ReportInputError if it is none."""
+    path = Path(path)
+    if not path.exists():
+        raise ReportInputError(f"{path}: no such file or directory")
+    if path.is_dir():
+        data = RunData(label or path.name, path, meta=_read_meta(path))
+        for jsonl in sorted(path.glob("results*.jsonl")):
+            _read_jsonl(jsonl, data)
+        if not data.sources and not (path / "bench" / "charts.json").exists():
+            raise ReportInputError(f"{path}: no results*.jsonl here (is it a litmus run's report directory?)")
+        return data
+    if path.suffix == ".jsonl":
+        data = RunData(label or path.parent.name, path.parent, meta=_read_meta(path.parent))
+        _read_jsonl(path, data)
+        return data
+    try:
+        stored = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ReportInputError(f"{path}: cannot be read: {exc}") from None
+    except json.JSONDecodeError as exc:
+        raise ReportInputError(f"{path}: torn or invalid JSON ({exc.msg}, line {exc.lineno}); "
+                               "a litmus results.json was expected") from None
+    if not isinstance(stored, dict) or not isinstance(stored.get("cases"), list):
+        raise ReportInputError(f"{path}: not a litmus results.json (expected an object with 'run', 'backends' "
+                               "and a list 'cases')")
+    data = RunData(label or path.parent.name, path.parent, meta=dict(stored.get("run") or {}),
+                   runs=list(stored.get("backends") or []), sources=[str(path)])
+    for k, case in enumerate(stored["cases"]):
+        _check_case(case, f"{path}, cases[{k}]")
+        data.cases.append({key: v for key, v in case.items() if key not in DERIVED_FIELDS})
+    return data
