@@ -66,8 +66,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--compact", action="store_true", help="one line of JSON")
     p.set_defaults(func=_cmd_shade)
 
-    p = sub.add_parser("bench", help="measure throughput and accuracy")
-    bench_sub = p.add_subparsers(dest="bench_target", required=True)
+    p = sub.add_parser("bench", help="measure throughput and accuracy (no target: every method, speed against "
+                       "accuracy, hard-region sweeps; see conformance/benchmark)")
+    from conformance.benchmark.options import add_arguments as add_bench_arguments
+
+    add_bench_arguments(p)
+    p.set_defaults(func=_cmd_bench)
+    bench_sub = p.add_subparsers(dest="bench_target", required=False)
     b = bench_sub.add_parser("oracle", help="oracle and mpmath reference throughput, vertex-lights per second")
     b.add_argument("--vertices", type=int, nargs="+", default=[10**5, 10**6])
     b.add_argument("--lights", type=int, nargs="+", default=[1, 2, 8])
@@ -90,6 +95,12 @@ def build_parser() -> argparse.ArgumentParser:
     if backends_cli is not None:
         backends_cli.add_subcommands(sub)
     return parser
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from conformance.benchmark.cli import bench_command
+
+    return bench_command(args)
 
 
 def _cmd_bench_oracle(args: argparse.Namespace) -> int:
