@@ -52,9 +52,14 @@ def _litmus_verdicts(report: Path) -> dict[tuple[str, str], str]:
     return out
 
 
+_SMALL_FILES: dict[str, bytes] = {}
+
+
 def _small_set(tmp: Path) -> Path:
+    if not _SMALL_FILES:
+        _SMALL_FILES.update(fresh_generation(SMALL))
     root = tmp / "fx"
-    write_set(root, fresh_generation(SMALL))
+    write_set(root, _SMALL_FILES)
     return root
 
 
@@ -254,3 +259,27 @@ def test_loader_names_the_file_for_a_missing_one(tmp_path: Path) -> None:
     with pytest.raises(FixtureError, match=r"two_sided/example-1\.bound\.npy: cannot be read"):
         load_fixture(fx, entry)
     shutil.rmtree(fx)
+
+
+def test_a_crashing_backend_is_a_verdict_for_litmus_and_for_the_reference_checker(tmp_path: Path) -> None:
+    from dataclasses import replace
+
+    from conformance.backends import faulty
+    from conformance.fixtures.catalogue import FixtureSpec
+    from conformance.fixtures.store import generate_files
+    from oracle.scene import Material, Materials
+
+    base = next(s for s in catalogue() if s.id == "spot_cutoff/example-1")
+    crashing = replace(base.scene, material=Materials(Material(shininess=faulty.SEGFAULT)))
+    specs = [base, FixtureSpec("spot_cutoff/segfault", "spot_cutoff", "test", crashing, ("point",))]
+    fx = tmp_path / "fx"
+    write_set(fx, generate_files(specs))
+    report, observed = tmp_path / "report", tmp_path / "observed"
+    code = check_fixtures(fx, "conformance.backends.faulty:FaultyBackend", report, ("feedback", "point"),
+                          save_observed_dir=observed)
+    assert code == 1
+    verdicts = _litmus_verdicts(report)
+    assert verdicts == {("spot_cutoff/example-1", "feedback"): "pass", ("spot_cutoff/example-1", "point"): "pass",
+                        ("spot_cutoff/segfault", "point"): "crash"}
+    rc, theirs, _ = _run_checker(fx, observed)
+    assert rc == 1 and theirs == verdicts
