@@ -74,7 +74,7 @@ class FaceShading:
     primary_hi: np.ndarray
     secondary_lo: np.ndarray
     secondary_hi: np.ndarray
-    terms: Terms
+    terms: Terms | None  # None from ``shade(..., terms=False)``
 
 
 @dataclass(frozen=True)
@@ -379,13 +379,16 @@ def _unlit(scene: Scene, dtype: type) -> Shading:
 
 
 def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
-          error_model: t.ErrorModel | None = None) -> Shading:
+          error_model: t.ErrorModel | None = None, terms: bool = True) -> Shading:
     """Light every vertex of ``scene`` as GL 2.1 specifies.
 
     ``specular``: "blinn" (GL's half vector) or "phong" (the lecture's reflection-vector form).
     ``dtype``: np.float64 (the oracle) or np.float32 (the float32 variant).
     ``error_model``: propagate an error bound per output and flag vertices near discontinuities
     (bounds.GL_ERROR for GL's tolerance, bounds.FLOAT64 for the oracle's own rounding).
+    ``terms=False``: leave out the per-term breakdown (``FaceShading.terms`` is None); float64 GL-form
+    scenes without an error model then take the compiled fast path (oracle/fast.py), whose arrays are
+    read-only and may be shared (``primary_lo is primary`` where no vertex is undefined).
     Raises SceneError if GL would reject the scene's values.
     """
     if specular not in SPECULAR_FORMS:
@@ -394,6 +397,12 @@ def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
     scene = float32_scene(scene)
     if not scene.lighting:
         return _unlit(scene, dtype)
+    if not terms and error_model is None and dtype is np.float64 and specular == "blinn":
+        from oracle.fast import shade_fast
+
+        fast = shade_fast(scene)
+        if fast is not None:
+            return fast
     n = len(scene.vertices)
     geo = eye_geometry(scene, error_model, dtype)
     lights = scene.enabled_lights
