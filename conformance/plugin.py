@@ -89,18 +89,27 @@ def _option(config: pytest.Config, name: str, ini: str) -> str | None:
     return value if value is not None else (config.getini(ini) or None)
 
 
+REPORT_REWRITE_SECONDS = 10.0  # at most one rewrite of the report per this many seconds, so it stays cheap
+_last_rewrite: dict[str, float] = {}
+
+
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None):
-    """At each feature module's end, rewrite the HTML report (without charts), so a killed run leaves one."""
+    """At a feature module's end, rewrite the HTML report (no charts), so a killed run leaves a readable one."""
     yield
     if "litmus" not in getattr(item, "fixturenames", ()):
         return
     if nextitem is not None and getattr(nextitem, "module", None) is getattr(item, "module", None):
         return
     report_dir = _option(item.config, "--litmus-report", "litmus_report")
-    if report_dir:
+    if report_dir and nextitem is not None:  # after the last module, the full report (pytest_sessionfinish)
+        import time
+
         from conformance.report import write_report
 
+        if time.monotonic() - _last_rewrite.get(report_dir, -1e9) < REPORT_REWRITE_SECONDS:
+            return
+        _last_rewrite[report_dir] = time.monotonic()
         try:
             write_report(report_dir, final=False)
         except Exception as exc:  # the report must never stop the run it reports on
@@ -108,6 +117,25 @@ def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None):
 
             warnings.warn(f"litmus: report not rewritten: {type(exc).__name__}: {exc}", pytest.PytestWarning,
                           stacklevel=1)
+
+
+def pytest_sessionfinish(session: pytest.Session) -> None:
+    """Plain pytest with --litmus-report: the full report at the end (``litmus run`` writes its own, with wall time)."""
+    report_dir = _option(session.config, "--litmus-report", "litmus_report")
+    if not report_dir or os.environ.get("PYTEST_XDIST_WORKER") or os.environ.get("LITMUS_RUN_WRITES_REPORT"):
+        return
+    from pathlib import Path
+
+    if not any(Path(report_dir).glob("results*.jsonl")):
+        return
+    from conformance.report import write_report
+
+    try:
+        write_report(report_dir)
+    except Exception as exc:
+        import warnings
+
+        warnings.warn(f"litmus: report not written: {type(exc).__name__}: {exc}", pytest.PytestWarning, stacklevel=1)
 
 
 @pytest.fixture(scope="session")

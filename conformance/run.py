@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -115,7 +116,11 @@ def run_command(args: argparse.Namespace) -> int:
         pytest_args += ["-n", str(args.workers)]
     pytest_args += shlex.split(args.pytest_args)
     started = time.time()
-    code = pytest.main(pytest_args)
+    os.environ["LITMUS_RUN_WRITES_REPORT"] = "1"  # the plugin leaves the final report to us (with the wall time)
+    try:
+        code = pytest.main(pytest_args)
+    finally:
+        os.environ.pop("LITMUS_RUN_WRITES_REPORT", None)
     wall = time.time() - started
     from conformance.report import write_report
 

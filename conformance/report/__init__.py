@@ -51,6 +51,13 @@ def _write(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
+def _write_if_changed(path: Path, text: str) -> None:
+    """For the many small files (scenes, pixel values) that a rewrite during the run mostly leaves as they were."""
+    if path.is_file() and path.read_text(encoding="utf-8") == text:
+        return
+    _write(path, text)
+
+
 def _environment():  # -> jinja2.Environment
     import jinja2
 
@@ -63,12 +70,12 @@ def _environment():  # -> jinja2.Environment
     return env
 
 
-def _c_source(scene: dict[str, Any]) -> str:
+def _c_source(scene: dict[str, Any], what: str) -> str:
     try:
-        from conformance.glcalls import c_source
+        from conformance.glcalls import gl_calls, to_c
         from oracle.scene import scene_from_json
 
-        return c_source(scene_from_json(scene, gl_ranges=False))
+        return to_c(gl_calls(scene_from_json(scene, gl_ranges=False)), comment=what)
     except Exception as exc:  # the report must not die on one scene
         return f"/* C rendering unavailable: {type(exc).__name__}: {exc} */"
 
@@ -97,7 +104,7 @@ def _prepare_cases(data: RunData, out: Path, backend: str) -> dict[str, list[dic
         for rank, c in enumerate(items):
             if "scene" in c:
                 c["scene_file"] = f"scenes/{c['id']}.json"
-                _write(out / c["scene_file"], json_text(c["scene"]))
+                _write_if_changed(out / c["scene_file"], json_text(c["scene"]))
                 c["replay"] = (f"litmus probe --backend {c.get('backend') or backend} --probe "
                                f"{'point' if c['probe'] == 'state' else c['probe']} {out / c['scene_file']}")
             if rank >= MAX_FAILURES_SHOWN:
@@ -108,13 +115,15 @@ def _prepare_cases(data: RunData, out: Path, backend: str) -> dict[str, list[dic
             c["problem"] = summary.problem(c) if c["status"] in summary.PROBLEM_STATUSES else None
             if "scene" in c:
                 c["scene_text"] = json_text(c["scene"])
-                c["c_source"] = _c_source(c["scene"])
+                c["c_source"] = _c_source(c["scene"], f"litmus: {c['status']} of {c['test']} ({c['probe']} probe) on "
+                                                                   f"{c.get('backend') or backend}")
             if c.get("images"):
                 px = images.load_pixels(data.base, c)
                 if px is not None:
                     images.write_heatmap(px, out / "heat" / f"{c['id']}.png")
                     c["heatmap"] = f"heat/{c['id']}.png"
-                    _write(out / "pixels" / f"{c['id']}.js", images.pixel_script(c["id"], px, c.get("worst_pixel")))
+                    _write_if_changed(out / "pixels" / f"{c['id']}.js",
+                                      images.pixel_script(c["id"], px, c.get("worst_pixel")))
                     c["pixels_js"] = f"pixels/{c['id']}.js"
                     c["worst_values"] = images.worst_pixel_values(px, c.get("worst_pixel"))
                     c["has_limit"] = bool(px["limit"].any())
@@ -196,8 +205,9 @@ def render_run(data: RunData, out: Path, *, charts_too: bool = True, up: str = "
                "bench_problems": bench_problems, "generated": time.time(), "max_shown": MAX_FAILURES_SHOWN,
                "up": up, "n_cases": len(data.cases)}
     env = _environment()
-    _write(out / "results.json", json.dumps({"run": data.meta, "backends": data.runs, "cases": data.cases},
-                                            default=str))
+    if charts_too:  # the merged results; a rewrite during the run leaves them to the end
+        _write(out / "results.json", json.dumps({"run": data.meta, "backends": data.runs, "cases": data.cases},
+                                                default=str))
     for feature, items in failures.items():
         _write(out / "features" / f"{feature}.html",
                env.get_template("feature.html.j2").render(root="../", feature=feature, items=items, **context))

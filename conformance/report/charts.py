@@ -20,15 +20,15 @@ def error_distribution(cases: list[dict[str, Any]], path: Path) -> bool:
     judged = [c for c in cases if c["status"] in STATUS_COLOURS and c.get("worst_ratio") is not None]
     if not judged:
         return False
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # the object API: no pyplot, no GUI backend, Agg/SVG canvases only
 
     features = sorted({c["feature"] for c in judged})
     row = {f: k for k, f in enumerate(features)}
     rng = np.random.default_rng(0)  # vertical jitter only, so the picture is the same every time
-    fig, ax = plt.subplots(figsize=(8.0, 0.9 + 0.36 * len(features)), layout="constrained")
+    height = 1.3 + 0.36 * len(features)
+    fig = Figure(figsize=(8.0, height))
+    fig.subplots_adjust(left=2.1 / 8.0, right=0.98, top=1 - 0.45 / height, bottom=0.6 / height)
+    ax = fig.add_subplot()
     for status, colour in STATUS_COLOURS.items():
         pts = [c for c in judged if c["status"] == status]
         if not pts:
@@ -44,10 +44,9 @@ def error_distribution(cases: list[dict[str, Any]], path: Path) -> bool:
     ax.set_ylim(len(features) - 0.5, -1.0)
     ax.set_xlabel(f"worst |observed − expected| / tolerance per case (log; {RATIO_FLOOR:g} = exact)", fontsize=8)
     ax.grid(axis="x", which="major", alpha=0.3)
-    ax.legend(fontsize=7, loc="lower right", framealpha=0.85)
+    ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=3, frameon=False)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, format="svg")
-    plt.close(fig)
     return True
 
 

@@ -61,12 +61,12 @@ def write_heatmap(px: dict[str, np.ndarray], path: Path) -> None:
 def write_colour_scale(path: Path) -> None:
     """The heatmap's colour scale, once per report (SVG)."""
     import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.colors import Normalize
+    from matplotlib.figure import Figure
 
-    fig, ax = plt.subplots(figsize=(4.2, 0.85), layout="constrained")
+    fig = Figure(figsize=(4.2, 0.9))
+    fig.subplots_adjust(left=0.03, right=0.97, top=0.93, bottom=0.62)
+    ax = fig.add_subplot()
     fig.colorbar(matplotlib.cm.ScalarMappable(Normalize(0.0, HEAT_MAX), COLORMAP), cax=ax, orientation="horizontal",
                  ticks=[0, 0.5, 1, 1.5, 2])
     ax.set_xlabel("|observed − expected| / L per pixel\n(1 = the limit L; 2 and beyond fails alone; grey: not judged)",
@@ -74,7 +74,6 @@ def write_colour_scale(path: Path) -> None:
     ax.tick_params(labelsize=7)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, format="svg")
-    plt.close(fig)
 
 
 def write_heat_lut(path: Path) -> None:
