@@ -73,10 +73,16 @@ def build_parser() -> argparse.ArgumentParser:
     add_bench_arguments(p)
     p.set_defaults(func=_cmd_bench)
     bench_sub = p.add_subparsers(dest="bench_target", required=False)
-    b = bench_sub.add_parser("oracle", help="oracle and mpmath reference throughput, vertex-lights per second")
+    b = bench_sub.add_parser("oracle", help="oracle (fast and general paths), llvmpipe and mpmath reference "
+                             "throughput, vertex-lights per second, ratios from interleaved rounds")
     b.add_argument("--vertices", type=int, nargs="+", default=[10**5, 10**6])
     b.add_argument("--lights", type=int, nargs="+", default=[1, 2, 8])
     b.add_argument("--repeat", type=int, default=3)
+    b.add_argument("--against", default="osmesa-llvmpipe",
+                   help="GL backend whose own lighting is timed on the same scene ('none' to skip)")
+    b.add_argument("--fast-only", action="store_true", help="leave out the (slow) general path")
+    b.add_argument("--no-first-call", dest="first_call", action="store_false",
+                   help="skip timing the fast path's first call in a fresh process")
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=_cmd_bench_oracle)
 
