@@ -16,7 +16,7 @@ import pytest
 
 from conformance.fixtures.catalogue import catalogue
 from conformance.fixtures.check import check_fixtures, compare_with_fresh, fresh_generation, obtained_path, write_set
-from conformance.fixtures.store import FixtureError, load_fixture, read_index, sha256
+from conformance.fixtures.store import FixtureError, load_fixture, read_index, round_up, sha256
 from conformance.judge import expected_image, oracle_shading
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -80,6 +80,42 @@ def test_generation_is_byte_identical_in_another_process(fresh) -> None:
     ours = fresh_generation(SMALL)
     assert theirs == {k: sha256(v) for k, v in ours.items()}
     assert all(fresh[k] == v for k, v in ours.items() if k != "index.json")  # a subset is the same bytes too
+
+
+@pytest.mark.parametrize("ulps", [4, -4])
+def test_a_few_ulps_of_float64_oracle_difference_change_no_stored_byte(fresh, monkeypatch, ulps: int) -> None:
+    """What another CPU or libm may do to the float64 oracle (an ulp or a few in exp/log/pow, BLAS sums):
+    simulated by moving every bound and envelope it returns by 4 ulps up or down; the outward rounding
+    keeps every stored byte."""
+    from dataclasses import replace
+
+    import conformance.judge as judge
+
+    real = judge.oracle_shading
+
+    def nudged(scene):
+        sh = real(scene)
+
+        def face(f):
+            keys = ("primary_error", "secondary_error", "primary_lo", "primary_hi", "secondary_lo", "secondary_hi")
+            moved = {}
+            for k in keys:
+                x = getattr(f, k)
+                # a value that is a short decimal in binary (0, 1 from clamping, 0.5 ...) comes from exact
+                # arithmetic, the same on every machine: only the others move
+                exact = round_up(np.nan_to_num(x), 6) == x
+                moved[k] = np.where(exact, x, x * (1 + ulps * 2.0 ** -52))
+            return replace(f, **moved)
+
+        front = face(sh.front)
+        return replace(sh, front=front, back=front if sh.back is sh.front else face(sh.back))
+
+    monkeypatch.setattr(judge, "oracle_shading", nudged)
+    nudged_files = fresh_generation()
+    changed = [k for k in fresh if nudged_files[k] != fresh[k]]
+    assert not changed, changed[:10]
+    scene = catalogue()[1].scene
+    assert np.any(nudged(scene).front.primary_error != real(scene).front.primary_error)  # the nudge is real
 
 
 def test_index_lists_every_fixture_with_versions_and_the_set_stays_small() -> None:
