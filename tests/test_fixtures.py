@@ -210,7 +210,7 @@ def test_reference_checker_gives_litmus_verdicts_on_mesa(tmp_path: Path) -> None
     assert len({k[0] for k in deviations}) == 4 and set(deviations.values()) == {"fail"}
     assert {k[0] for k, v in ours.items() if k[1] == "image" and v == "pass"} >= {"lecture/lit_sphere",
                                                                                    "shading_interpolation/example-1"}
-    assert (report / "index.html").exists()
+    assert (report / "index.html").exists() and "finished" in json.loads((report / "run.json").read_text())
 
 
 def _rehash(root: Path, rel: str) -> None:
