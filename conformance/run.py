@@ -45,7 +45,7 @@ def add_report_subcommand(sub: Any) -> None:
 
 
 def report_command(args: argparse.Namespace) -> int:
-    from conformance.report import ReportInputError, build_report, write_report
+    from conformance.report import ReportInputError, build_report, load_run, write_report
 
     inputs = [Path(p) for p in args.inputs]
     try:
@@ -55,6 +55,7 @@ def report_command(args: argparse.Namespace) -> int:
                       file=sys.stderr)
                 return 2
             out = inputs[0]
+            load_run(out)  # a clear error for a directory that holds no results
             summary = write_report(out)
         else:
             out = Path(args.out)

@@ -39,7 +39,7 @@ STATIC = Path(__file__).parent / "static"
 
 def load_results(report_dir: Path) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     """(run records, case records) from every results*.jsonl in the directory; a torn last line is skipped."""
-    data = load_run(Path(report_dir))
+    data = load_run(Path(report_dir), allow_empty=True)
     return data.runs, data.cases
 
 
@@ -151,7 +151,7 @@ def _run_info(data: RunData) -> dict[str, Any]:
         seed = "fixed by --hypothesis-seed in the command"
     elif profile in ("ci", "calibrate"):
         seed = "derandomised: a fixed seed per test, the same examples every run"
-    elif profile:
+    elif profile in ("dev", "thorough"):
         seed = "random per test (hypothesis prints it for a failure; add --hypothesis-seed=N to fix it)"
     else:
         seed = "—"
@@ -221,7 +221,7 @@ def write_report(report_dir: Path, wall_s: float | None = None, *, final: bool =
     ``final=False`` is the cheap rewrite done while a run goes on: the same pages without the charts.
     """
     report_dir = Path(report_dir)
-    data = load_run(report_dir)
+    data = load_run(report_dir, allow_empty=True)
     if wall_s is not None:
         data.meta["wall_s"] = wall_s
     return render_run(data, report_dir, charts_too=final)

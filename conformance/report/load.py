@@ -90,8 +90,11 @@ def _read_meta(directory: Path) -> dict[str, Any]:
     return meta
 
 
-def load_run(path: Path, label: str | None = None) -> RunData:
-    """One run from a report directory, a results*.jsonl or a results.json; ReportInputError if it is none."""
+def load_run(path: Path, label: str | None = None, *, allow_empty: bool = False) -> RunData:
+    """One run from a report directory, a results*.jsonl or a results.json; ReportInputError if it is none.
+
+    ``allow_empty``: a directory with no results yet (a run that has not recorded a case) is an empty run.
+    """
     path = Path(path)
     if not path.exists():
         raise ReportInputError(f"{path}: no such file or directory")
@@ -99,7 +102,7 @@ def load_run(path: Path, label: str | None = None) -> RunData:
         data = RunData(label or path.name, path, meta=_read_meta(path))
         for jsonl in sorted(path.glob("results*.jsonl")):
             _read_jsonl(jsonl, data)
-        if not data.sources and not (path / "bench" / "charts.json").exists():
+        if not data.sources and not allow_empty and not (path / "bench" / "charts.json").exists():
             raise ReportInputError(f"{path}: no results*.jsonl here (is it a litmus run's report directory?)")
         return data
     if path.suffix == ".jsonl":
