@@ -34,7 +34,7 @@ def _cmd_shade(args: argparse.Namespace) -> int:
     from oracle.scene import json_text
 
     scene = _load_scene_file(args.scene)
-    s = shade(scene, specular=args.specular, dtype=np.float32 if args.float32 else np.float64)
+    s = shade(scene, specular=args.specular, dtype=np.float32 if args.float32 else np.float64, terms=args.terms)
     out: dict = {
         "front_primary": s.front.primary.tolist(),
         "front_secondary": s.front.secondary.tolist(),

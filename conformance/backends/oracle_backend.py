@@ -145,7 +145,7 @@ class OracleBackend:
 
     def _prepare(self, scene: Scene, calls: Sequence[Any]) -> tuple[Scene, list[dict], dict, Shading]:
         fixed, errors = emulate_errors(scene, calls, self.max_lights)
-        return fixed, errors, oracle_state(fixed, self.max_lights), shade(fixed)
+        return fixed, errors, oracle_state(fixed, self.max_lights), shade(fixed, terms=False)
 
     def _result(self, probe: str, errors: list[dict], start: float, **kw: Any) -> ProbeResult:
         r = ProbeResult("gl-error" if errors else "ok", probe, gl_errors=errors, **kw)
