@@ -149,7 +149,16 @@ def _pow_cos(a_minus_b: Vec, scale: t.Value, exponent: float) -> tuple[t.Value, 
     with np.errstate(divide="ignore"):
         log_scale = t.log(scale) if not np.all(t.value(scale) == 1.0) else 0.0
         powered = t.exp(exponent * (log_scale + t.log1p(-safe)))
-    return cos, t.where(inside & (t.value(cos) > 0.0), powered, 0.0)
+    positive = inside & (t.value(cos) > 0.0)
+    result = t.where(positive, powered, 0.0)
+    if isinstance(cos, t.Tracked):
+        # max(cos, 0)^s is 0 where the computed cos <= 0, but the exact cos may be as large as cos + e (a half
+        # vector of length 1e-9 has a direction its inputs' rounding does not determine): bound by that
+        reach = np.maximum(t.value(cos) + t.error(cos), 0.0)
+        with np.errstate(over="ignore"):
+            clamped_error = np.where(reach > 0.0, reach**exponent, 0.0)
+        result = t.Tracked(t.value(result), np.where(positive, t.error(result), clamped_error), cos.model)
+    return cos, result
 
 
 def _cos_degrees(angle: float, model: t.ErrorModel | None, dtype: type) -> t.Value:

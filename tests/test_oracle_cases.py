@@ -18,7 +18,7 @@ from conformance import strategies as S
 from oracle.bounds import FLOAT64
 from oracle.lighting import shade
 from oracle.reference import reference_shade
-from oracle.scene import ColorMaterial, Light, LightModel, Material, Materials, Scene
+from oracle.scene import ColorMaterial, Light, LightModel, Material, Materials, Scene, Vertices
 
 BLACK = (0.0, 0.0, 0.0, 1.0)
 WHITE = (1.0, 1.0, 1.0, 1.0)
@@ -386,3 +386,26 @@ def test_phong_and_blinn_with_the_light_along_the_view_direction(normal: list[fl
     assert phong.n_dot_h[0, 0] == pytest.approx(2 * c * c - 1, abs=1e-12)
     if c > 0 and 2 * c * c - 1 > 0:
         assert phong.specular[0, 0, 0] == pytest.approx((2 * c * c - 1) ** shininess, rel=1e-10, abs=1e-300)
+
+
+def test_gl_spec_bound_covers_a_half_vector_whose_direction_rounding_decides() -> None:
+    # Eye at the origin, vertex at (0,0,-1), light at (x,0,-2): VP ~ (0,0,-1) and VPe = (0,0,1) nearly cancel,
+    # h ~ (x, 0, 0), so h^ is +x or -x by the sign of a 1e-7 offset, far below GL's 1e-5 per operation. With
+    # n = (0.6, 0, -0.8) (n.VP = 0.8) the specular term is 0.6^8 on one side and 0 (max(n.h, 0)) on the other:
+    # the bound on each side must reach the other side's value, also where the computed n.h is clamped at 0.
+    from oracle.bounds import GL_SPEC
+
+    values = {}
+    for x in (1e-7, -1e-7):
+        scene = Scene(lights=(Light(index=0, position=(x, 0.0, -2.0, 1.0), diffuse=(0.0, 0.0, 0.0, 1.0)),),
+                      light_model=LightModel(local_viewer=True, ambient=(0.0, 0.0, 0.0, 1.0)),
+                      material=Materials(*(Material(specular=(1.0, 1.0, 1.0, 1.0), shininess=8.0),) * 2),
+                      primitive="points",
+                      vertices=Vertices(np.array([[0.0, 0.0, -1.0, 1.0]]), np.array([[0.6, 0.0, -0.8]])))
+        s = shade(scene, error_model=GL_SPEC)
+        values[x] = (float(s.front.primary[0, 0]), float(s.front.primary_error[0, 0]))
+    (v_pos, e_pos), (v_neg, e_neg) = values[1e-7], values[-1e-7]
+    assert v_pos == pytest.approx(0.6**8, rel=1e-3)
+    assert v_neg == 0.0
+    assert e_pos >= v_pos - v_neg
+    assert e_neg >= v_pos - v_neg
