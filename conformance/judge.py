@@ -32,7 +32,8 @@ MAX_MISMATCHES_KEPT = 16
 TOLERANCE_RULE = (
     "per channel: |observed - expected| <= 1e-5 + B, B = the oracle's error bound for this scene and vertex "
     "with 1e-5 relative error per operation (GL 2.1 section 2.1.1); near a flagged discontinuity, inside the "
-    "envelope of both sides widened by the same tolerance is ambiguous"
+    "envelope of both sides widened by the same tolerance is ambiguous; a vertex whose tolerance is 1 or more in "
+    "some channel admits every colour and is not judged (ambiguous, ill-conditioned)"
 )
 FACING_EPSILON = 1e-3  # window-space area (pixels^2) below which a polygon's facing is ambiguous
 
@@ -179,19 +180,26 @@ def judge_vertices(scene: Scene, result: Any, shading: Shading | None = None) ->
     flagged = (shading.ambiguous | shading.undefined_any)[index] | unsure_face
     inside = np.all((observed >= lo - tol) & (observed <= hi + tol), axis=1)
     bad = worst > 1.0
-    ambiguous = bad & flagged & inside
+    # a tolerance of 1 or more admits every clamped colour: the vertex is not judged at all (its bound says the
+    # spec's error allowance does not determine it, e.g. a half vector of length 1e-9), so it cannot pass
+    unjudged = ~bad & np.any(tol >= 1.0, axis=1)
+    ambiguous = (bad & flagged & inside) | unjudged
     failed = bad & ~ambiguous
     reasons = _reasons(shading, index, unsure_face)
     mismatches = [
         Mismatch(int(index[m]), str(faces[m]), exp[m].tolist(), observed[m].tolist(), tol[m].tolist(),
-                 lo[m].tolist(), hi[m].tolist(), float(worst[m]), "" if failed[m] else reasons[m],
+                 lo[m].tolist(), hi[m].tolist(), float(worst[m]),
+                 "" if failed[m] else UNJUDGED_REASON if unjudged[m] else reasons[m],
                  term_breakdown(shading, str(faces[m]), int(index[m])))
-        for m in np.flatnonzero(bad)[:MAX_MISMATCHES_KEPT]
+        for m in np.flatnonzero(bad | unjudged)[:MAX_MISMATCHES_KEPT]
     ]
     status = Status.FAIL if failed.any() else Status.AMBIGUOUS if ambiguous.any() else Status.PASS
     judged = worst[~ambiguous]
     return Judgement(status, probe, vertices=len(index), failed=int(failed.sum()), ambiguous=int(ambiguous.sum()),
                      worst_ratio=float(judged.max()) if len(judged) else 0.0, mismatches=mismatches)
+
+
+UNJUDGED_REASON = "ill-conditioned: the error bound spans the whole colour range (tolerance >= 1)"
 
 
 def term_breakdown(shading: Shading, face: str, vertex: int) -> dict[str, Any]:

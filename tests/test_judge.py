@@ -8,7 +8,7 @@ import numpy as np
 from conformance.backends.base import ProbeResult
 from conformance.judge import FLOOR, Status, judge_vertices, oracle_shading
 from oracle.examples import translation
-from oracle.scene import Light, Material, Materials, Scene, Vertices
+from oracle.scene import Light, LightModel, Material, Materials, Scene, Vertices
 
 VIEW = translation(0.0, 0.0, -5.0)
 
@@ -64,3 +64,21 @@ def test_probe_failures_become_verdicts() -> None:
     for status, verdict in (("crash", Status.CRASH), ("timeout", Status.TIMEOUT), ("gl-error", Status.GL_ERROR)):
         j = judge_vertices(scene, ProbeResult(status=status, probe="feedback", detail="SIGSEGV"))
         assert j.status == verdict and j.detail == "SIGSEGV"
+
+
+def test_a_vertex_whose_tolerance_admits_every_colour_is_ambiguous_not_a_pass() -> None:
+    # a half vector of length ~1e-7 (light opposite the eye, seen from the vertex): h's direction, and with it
+    # the specular term, is not determined by inputs known to 1e-5, so the bound exceeds the colour range
+    scene = Scene(lights=(Light(position=(1e-7, 0.0, -2.0, 1.0), diffuse=(0.0, 0.0, 0.0, 1.0)),),
+                  light_model=LightModel(local_viewer=True), primitive="points",
+                  material=Materials(*(Material(specular=(1, 1, 1, 1), shininess=8.0),) * 2),
+                  vertices=Vertices([(0.0, 0.0, -1.0, 1.0), (0.5, 0.0, -1.0, 1.0)],
+                                    [(0.6, 0.0, -0.8), (-0.6, 0.0, -0.8)]))
+    shading = oracle_shading(scene)
+    assert shading.front.primary_error[0, 0] >= 1.0 > shading.front.primary_error[1, 0]
+    observed = shading.front.primary.copy()
+    judgement = judge_vertices(scene, point_result(observed), shading)
+    assert judgement.status == Status.AMBIGUOUS and judgement.ambiguous == 1 and judgement.failed == 0
+    assert [m.vertex for m in judgement.mismatches] == [0] and "ill-conditioned" in judgement.mismatches[0].reason
+    observed[1, 0] += 0.5  # the well-conditioned vertex is still judged
+    assert judge_vertices(scene, point_result(observed), shading).status == Status.FAIL
