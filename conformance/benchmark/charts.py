@@ -40,25 +40,29 @@ def pareto_chart(rows: Sequence[dict[str, Any]], path: Path) -> list[str]:
     pts = [(r["speed"], max(r["max_error"], ERROR_FLOOR)) for r in rows]
     same_input = [i for i, r in enumerate(rows) if not r.get("other_input")]
     front = [same_input[k] for k in pareto_front([pts[i] for i in same_input])]
-    fig, ax = plt.subplots(figsize=(7.5, 5))
-    for r, (s, e) in zip(rows, pts, strict=True):
+    fig, ax = plt.subplots(figsize=(9, 5))
+    cmap = plt.get_cmap("tab20")
+    for k, (r, (s, e)) in enumerate(zip(rows, pts, strict=True)):
         marker = {"model-difference": "s", "reference": "*", "gl": "o"}.get(r["kind"], "D")
-        face = "none" if r.get("other_input") else None
-        ax.scatter([s], [e], marker=marker, s=60 if marker != "*" else 140, zorder=3, facecolors=face,
-                   edgecolors="black" if face else None)
-        if r.get("p99_error") is not None:
-            ax.scatter([s], [max(r["p99_error"], ERROR_FLOOR)], marker="_", s=80, color="grey", zorder=2)
+        hollow = bool(r.get("other_input"))
         label = r["name"] + (" (exact by definition)" if r["kind"] == "reference" else "")
-        ax.annotate(label, (s, e), textcoords="offset points", xytext=(6, 4), fontsize=8)
+        ax.scatter([s], [e], marker=marker, s=140 if marker == "*" else 60, zorder=3, label=label,
+                   facecolors="none" if hollow else cmap(k % 20), edgecolors=cmap(k % 20))
+        ax.annotate(str(k + 1), (s, e), textcoords="offset points", xytext=(5, 3), fontsize=7)
+        if r.get("p99_error") is not None:
+            ax.scatter([s], [max(r["p99_error"], ERROR_FLOOR)], marker="_", s=80, color=cmap(k % 20), zorder=2)
     fx, fy = zip(*[pts[i] for i in front], strict=True)
-    ax.step(fx, fy, where="post", color="tab:red", linewidth=1, label="Pareto front", zorder=1)
+    # the best error reachable at each speed by a method at least that fast
+    ax.step(fx, fy, where="pre", color="tab:red", linewidth=1, label="Pareto front", zorder=1)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("vertex-lights per second (median, 8 attenuated spot lights)")
-    ax.set_ylabel("max error vs mpmath, colour units (grey: p99)")
+    ax.set_ylabel("max error vs mpmath, colour units (dash: p99)")
     ax.set_title("Speed against accuracy")
     ax.grid(True, which="major", alpha=0.3)
-    ax.legend(loc="lower right", fontsize=8)
+    handles, labels = ax.get_legend_handles_labels()
+    labels = [f"{k + 1}. {lab}" if k < len(rows) else lab for k, lab in enumerate(labels)]
+    ax.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
     _save(fig, path)
     return [rows[i]["name"] for i in front]
 

@@ -330,7 +330,7 @@ def pareto_caption(result: dict[str, Any], front: list[str]) -> str:
 
 def sweep_caption(s: dict[str, Any]) -> str:
     w = s["worst_unflagged"]
-    gl = next((m for m in w if m not in ("oracle float64", "oracle float32", "Phong (lecture)")), None)
+    gl = next((m for m in w if m not in {mm.name for mm in MODEL_METHODS}), None)
     text = (f"{s['title']}: away from points the judge accepts either side, float64 stays within "
             f"{_fmt((w.get('oracle float64') or {}).get('error'), '.1e')}, float32 reaches "
             f"{_fmt((w.get('oracle float32') or {}).get('error'), '.1e')} at {s['x_label']} = "
@@ -340,8 +340,8 @@ def sweep_caption(s: dict[str, Any]) -> str:
     if w.get("Phong (lecture)"):
         text += f" (Phong differs by up to {_fmt(w['Phong (lecture)']['error'], '.2g')}: a model difference)"
     flagged = sum(s["flagged"])
-    if flagged:
-        text += f"; {flagged} of {len(s['x'])} points are ambiguous or undefined for the judge"
+    text += (f"; {flagged} of {len(s['x'])} points are ambiguous or undefined for the judge" if flagged
+             else "; the judge flags none of these points")
     return text + f"; why: {s['why']}."
 
 

@@ -44,6 +44,7 @@ class ModelMethod:
     kind: str  # "reference" | "oracle" | "variant" | "model-difference"
     run: Callable[[Scene], np.ndarray]  # (N, 4) front clamped primary
     note: str = ""
+    in_sweeps: bool = True
 
 
 def _reference(scene: Scene) -> np.ndarray:
@@ -52,10 +53,14 @@ def _reference(scene: Scene) -> np.ndarray:
 
 MODEL_METHODS: tuple[ModelMethod, ...] = (
     ModelMethod("mpmath reference", "reference", _reference, "50 significant digits, scalar: the yardstick"),
-    ModelMethod("oracle float64", "oracle", lambda s: shade(s).front.primary),
-    ModelMethod("oracle float32", "variant", lambda s: shade(s, dtype=np.float32).front.primary.astype(np.float64),
+    ModelMethod("oracle float64", "oracle", lambda s: shade(s, terms=False).front.primary,
+                "colours only (terms=False): the compiled fast path where oracle.fast can run"),
+    ModelMethod("oracle float64 general", "oracle", lambda s: shade(s).front.primary,
+                "the general numpy path with the per-term breakdown", in_sweeps=False),
+    ModelMethod("oracle float32", "variant",
+                lambda s: shade(s, dtype=np.float32, terms=False).front.primary.astype(np.float64),
                 "the same code in float32"),
-    ModelMethod("Phong (lecture)", "model-difference", lambda s: shade(s, specular="phong").front.primary,
+    ModelMethod("Phong (lecture)", "model-difference", lambda s: shade(s, specular="phong", terms=False).front.primary,
                 "(R.V)^n instead of GL's (n.h)^n: its error is a model difference, not rounding"),
 )
 

@@ -126,8 +126,9 @@ def half_vector(points: int) -> Sweep:
     h = vp / np.linalg.norm(vp, axis=1, keepdims=True) - position / np.linalg.norm(position, axis=1, keepdims=True)
     h = np.linalg.norm(h, axis=1)
     return _one_scene("opposite_eye", "Half vector near 0 (local viewer)", "|h|", h, scene, 1,
-                      "h = VP + VPe cancels: its direction comes from the rounding left in two nearly opposite "
-                      "unit vectors, so float32 loses it many decades before float64", phong=True)
+                      "h = VP + VPe cancels, so the rounding of two nearly opposite unit vectors is amplified by "
+                      "1/|h| in h's direction (the one sweep where float64 itself loses digits; Phong has no h)",
+                      phong=True)
 
 
 def light_distance(points: int) -> Sweep:
@@ -139,8 +140,8 @@ def light_distance(points: int) -> Sweep:
     light = Light(index=0, position=(0.0, 0.0, 0.0, 1.0), linear_attenuation=1.0, quadratic_attenuation=1.0)
     scene = _points_scene([light], d[:, None] * u, np.tile(-u, (points, 1)), material=Materials(mat, mat))
     return _one_scene("light_at_vertex", "Distance to a positional light toward 0", "distance |VP|", d, scene, 1,
-                      "|VP|^2 underflows in float32 below about 1e-19, so the direction VP = (P - V)/|P - V| "
-                      "becomes 0/0")
+                      "|VP|^2 underflows in float32 below about 1e-19 (llvmpipe flushes it to 0), so the direction "
+                      "VP = (P - V)/|P - V| becomes 0/0 (GL guarantees only magnitudes down to 2^-32)")
 
 
 def normal_length(points: int) -> Sweep:
@@ -176,8 +177,9 @@ def conditioning(points: int) -> Sweep:
         groups.append((k, np.arange(5)))
     return Sweep("conditioning", "Modelview conditioning (normal transform)", "condition number of the modelview",
                  kappa, scenes, groups,
-                 "the normal matrix is the inverse transpose of the float32 modelview; inverting in float32 loses "
-                 "about log10(k) of float32's 7 digits")
+                 "the normal matrix is the inverse transpose of the float32 modelview: the oracle's cofactor form "
+                 "keeps the normal's direction even in float32, an implementation that inverts the matrix "
+                 "numerically can lose it as the condition number grows")
 
 
 SWEEPS: dict[str, Callable[[int], Sweep]] = {
@@ -219,7 +221,7 @@ def run_sweep(sweep: Sweep, gl: GLMethod | None) -> Sweep:
         judged.append(s.ambiguous | s.undefined_any | r.undefined_any)
     sweep.flagged = [bool(judged[si][v].any()) for si, v in sweep.groups]
     for m in MODEL_METHODS:
-        if m.kind == "reference" or (m.kind == "model-difference" and not sweep.phong):
+        if m.kind == "reference" or not m.in_sweeps or (m.kind == "model-difference" and not sweep.phong):
             continue
         got = []
         for scene in sweep.scenes:
