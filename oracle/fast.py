@@ -24,6 +24,7 @@ flags and two-sided envelopes only the general path builds.
 from __future__ import annotations
 
 import os
+import types
 
 import numpy as np
 
@@ -58,7 +59,7 @@ def _jit(**options: object):
 _prange = range if numba is None else numba.prange
 
 
-@_jit(inline="always")
+@_jit()
 def _unit(x, y, z):
     """v / |v| component by component, and whether |v| is 0 (then the result is 0): geometry.unit."""
     length = np.sqrt(x * x + y * y + z * z)
@@ -67,7 +68,7 @@ def _unit(x, y, z):
     return x / length, y / length, z / length, False
 
 
-@_jit(inline="always")
+@_jit()
 def _light_face(sign, nx, ny, nz, ux, uy, uz, length, log_length, t0, t1, t2, h0, h1, h2, scale, wants_half,
                 spec_black, shininess, am0, am1, am2, dm0, dm1, dm2, sm0, sm1, sm2, lv, li):
     """One light's ambient + diffuse and specular for one face (lighting._light_face), and its flag bits."""
@@ -102,8 +103,7 @@ def _light_face(sign, nx, ny, nz, ux, uy, uz, length, log_length, t0, t1, t2, h0
     return base0, base1, base2, spec0, spec1, spec2, bits
 
 
-@_jit(parallel=True)
-def _kernel(pos, nrm, mv, ct, normal_mode, normal_flip, normal_scale, local_viewer, lf, lv,
+def _kernel_py(pos, nrm, mv, ct, normal_mode, normal_flip, normal_scale, local_viewer, lf, lv,
             em_f, am_f, dm_f, sm_f, al_f, em_b, am_b, dm_b, sm_b, al_b, shininess, two_faces, separate,
             pri_u, pri_c, sec_u, sec_c, mask):
     """Every vertex: geometry (geometry.eye_geometry), then each light for one or both faces (lighting.shade).
@@ -251,12 +251,26 @@ def _kernel(pos, nrm, mv, ct, normal_mode, normal_flip, normal_scale, local_view
                    al_b[0 if al_b.shape[0] == 1 else i], qb0, qb1, qb2)
 
 
-@_jit(inline="always")
+def _twin(fn, name: str):
+    """A copy of ``fn`` under another name, so numba compiles and caches it separately."""
+    twin = types.FunctionType(fn.__code__, fn.__globals__, name, fn.__defaults__, fn.__closure__)
+    twin.__qualname__ = name
+    return twin
+
+
+# threads pay off from a few thousand vertices; below that waking them costs more than the work (under load,
+# milliseconds per call), and the suite's scenes have a handful of vertices
+PARALLEL_FROM = 4096
+_kernel = _jit(parallel=True)(_kernel_py)
+_kernel_serial = _jit()(_twin(_kernel_py, "_kernel_serial"))
+
+
+@_jit()
 def _clamp(x):
     return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)  # np.clip(x, 0, 1), NaN kept
 
 
-@_jit(inline="always")
+@_jit()
 def _store(pu, pc, su, sc, i, r0, r1, r2, alpha, q0, q1, q2):
     pu[i, 0], pu[i, 1], pu[i, 2], pu[i, 3] = r0, r1, r2, alpha
     pc[i, 0], pc[i, 1], pc[i, 2], pc[i, 3] = _clamp(r0), _clamp(r1), _clamp(r2), _clamp(alpha)
@@ -353,12 +367,13 @@ def shade_fast(scene: Scene) -> Shading | None:
     pri_u, pri_c, sec_u, sec_c = (np.empty((len(faces), n, 4)) for _ in range(4))
     mask = np.empty(n, dtype=np.int32)
     v = scene.vertices
-    _kernel(np.ascontiguousarray(v.position), np.ascontiguousarray(v.normal), matrix(scene.modelview), ct,
-            normal_mode, normal_flip, normal_scale, scene.light_model.local_viewer, light_f, light_v,
-            _row(front.emission), _row(front.ambient), _row(front.diffuse), _row(front.specular),
-            _alpha(front.alpha), _row(back.emission), _row(back.ambient), _row(back.diffuse), _row(back.specular),
-            _alpha(back.alpha), np.array([front.shininess, back.shininess]), two_side,
-            scene.light_model.separate_specular, pri_u, pri_c, sec_u, sec_c, mask)
+    kernel = _kernel if n >= PARALLEL_FROM else _kernel_serial
+    kernel(np.ascontiguousarray(v.position), np.ascontiguousarray(v.normal), matrix(scene.modelview), ct,
+           normal_mode, normal_flip, normal_scale, scene.light_model.local_viewer, light_f, light_v,
+           _row(front.emission), _row(front.ambient), _row(front.diffuse), _row(front.specular),
+           _alpha(front.alpha), _row(back.emission), _row(back.ambient), _row(back.diffuse), _row(back.specular),
+           _alpha(back.alpha), np.array([front.shininess, back.shininess]), two_side,
+           scene.light_model.separate_specular, pri_u, pri_c, sec_u, sec_c, mask)
     if np.any(mask & _TIE):
         return None
 

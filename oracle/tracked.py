@@ -46,9 +46,9 @@ class Tracked:
     # --- construction helpers -------------------------------------------------------------------------
     def _new(self, v: np.ndarray, e: np.ndarray, libm: bool = False) -> Tracked:
         u = self.model.u * (self.model.libm if libm else 1.0)
-        e = e + u * np.abs(v)
-        # inf * 0 in a propagation step means "no bound", never "no error"
-        return Tracked(v, np.where(np.isnan(e), np.inf, e), self.model)
+        # inf * 0 in a propagation step means "no bound", never "no error": fmin turns NaN into inf and
+        # leaves every other (non-negative) bound as it is, in one ufunc call
+        return Tracked(v, np.fmin(e + u * np.abs(v), np.inf), self.model)
 
     @staticmethod
     def _split(x: Any) -> tuple[Any, Any]:
@@ -115,7 +115,9 @@ def value(x: Value) -> np.ndarray:
 
 def error(x: Value) -> np.ndarray:
     """The error bound (zero for untracked values)."""
-    return np.broadcast_to(x.e, x.v.shape) if isinstance(x, Tracked) else np.zeros(np.shape(x))
+    if isinstance(x, Tracked):
+        return x.e if x.e.shape == x.v.shape else np.broadcast_to(x.e, x.v.shape)
+    return np.zeros(np.shape(x))
 
 
 def track(x: Any, model: ErrorModel | None) -> Value:
