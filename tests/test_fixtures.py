@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conformance.expectations import load_expectations
 from conformance.fixtures.catalogue import catalogue
 from conformance.fixtures.check import check_fixtures, compare_with_fresh, fresh_generation, obtained_path, write_set
 from conformance.fixtures.store import FixtureError, load_fixture, read_index, round_up, sha256
@@ -207,7 +208,8 @@ def test_reference_checker_gives_litmus_verdicts_on_mesa(tmp_path: Path) -> None
     assert rc == 1
     assert {k: v for k, v in theirs.items() if v != "not-observed"} == ours
     deviations = {k: v for k, v in ours.items() if "/mesa-" in k[0]}
-    assert len({k[0] for k in deviations}) == 4 and set(deviations.values()) == {"fail"}
+    known = load_expectations("osmesa-llvmpipe")["deviations"]
+    assert len({k[0] for k in deviations}) == len(known) and set(deviations.values()) == {"fail"}
     assert {k[0] for k, v in ours.items() if k[1] == "image" and v == "pass"} >= {"lecture/lit_sphere",
                                                                                    "shading_interpolation/example-1"}
     assert (report / "index.html").exists() and "finished" in json.loads((report / "run.json").read_text())

@@ -32,3 +32,8 @@ def test_two_sided(litmus, scene: Scene) -> None:
 def test_two_sided_regression_found_in_mesa(litmus) -> None:
     """Back shininess 0, front not: 0^0 = 1 must hold on the back face where n.h <= 0 < n.VP."""
     litmus.check(deviation_scene("back-face-zero-shininess-lit-pow"))
+
+
+def test_two_sided_front_face_regression_found_in_mesa(litmus) -> None:
+    """Front shininess 0, back not, two-sided: 0^0 = 1 must hold on the front face too (a point shows it)."""
+    litmus.check(deviation_scene("front-face-zero-shininess-two-sided"))
