@@ -91,6 +91,7 @@ def _option(config: pytest.Config, name: str, ini: str) -> str | None:
 
 REPORT_REWRITE_SECONDS = 10.0  # at most one rewrite of the report per this many seconds, so it stays cheap
 _last_rewrite: dict[str, float] = {}
+REWRITE_COST: dict[str, float] = {"count": 0, "seconds": 0.0}  # in this process, read by ``litmus run``
 
 
 @pytest.hookimpl(hookwrapper=True)
@@ -112,6 +113,8 @@ def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None):
         _last_rewrite[report_dir] = time.monotonic()
         try:
             write_report(report_dir, final=False)
+            REWRITE_COST["count"] += 1
+            REWRITE_COST["seconds"] += time.monotonic() - _last_rewrite[report_dir]
         except Exception as exc:  # the report must never stop the run it reports on
             import warnings
 

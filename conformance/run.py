@@ -128,6 +128,11 @@ def run_command(args: argparse.Namespace) -> int:
     (report_dir / "run.json").write_text(json.dumps({**meta, "wall_s": wall, "finished": time.time(),
                                                      "pytest_exit": int(code)}, indent=1))
     summary = write_report(report_dir, wall_s=wall)
+    from conformance.plugin import REWRITE_COST
+
+    if REWRITE_COST["count"]:
+        print(f"litmus: the report was rewritten {REWRITE_COST['count']} times during the run, "
+              f"{REWRITE_COST['seconds']:.1f} s of {wall:.1f} s ({100 * REWRITE_COST['seconds'] / wall:.1f}%)")
     print(f"litmus: {summary}  report: {report_dir / 'index.html'}")
     if code == pytest.ExitCode.OK:
         return 0

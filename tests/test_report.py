@@ -254,7 +254,8 @@ def test_comparison_lists_regressions_fixes_and_new_failures_matched_by_feature_
     def worst(cases: list[dict]) -> dict:
         out: dict = {}
         for c in cases:
-            key = (c["feature"], c["test"], c["probe"])
+            file, _, rest = c["test"].partition("::")  # the node id without its directory (pytest's rootdir)
+            key = (c["feature"], f"{file.rsplit('/', 1)[-1]}::{rest}", c["probe"])
             out[key] = max(out.get(key, Status.PASS), Status.from_label(c["status"]))
         return out
 

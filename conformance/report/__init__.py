@@ -28,7 +28,7 @@ from typing import Any
 
 from conformance.judge import Status
 from conformance.report import charts, images, summary
-from conformance.report.load import ReportInputError, RunData, load_run
+from conformance.report.load import DERIVED_FIELDS, KEPT_FIELDS, ReportInputError, RunData, load_run
 from oracle.scene import json_text
 
 __all__ = ["MAX_FAILURES_SHOWN", "ReportInputError", "build_report", "load_results", "load_run", "write_report"]
@@ -206,7 +206,8 @@ def render_run(data: RunData, out: Path, *, charts_too: bool = True, up: str = "
                "up": up, "n_cases": len(data.cases)}
     env = _environment()
     if charts_too:  # the merged results; a rewrite during the run leaves them to the end
-        _write(out / "results.json", json.dumps({"run": data.meta, "backends": data.runs, "cases": data.cases},
+        stored = [{k: v for k, v in c.items() if k in KEPT_FIELDS or k not in DERIVED_FIELDS} for c in data.cases]
+        _write(out / "results.json", json.dumps({"run": data.meta, "backends": data.runs, "cases": stored},
                                                 default=str))
     for feature, items in failures.items():
         _write(out / "features" / f"{feature}.html",

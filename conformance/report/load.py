@@ -14,8 +14,10 @@ from typing import Any
 from conformance.judge import Status
 
 CASE_FIELDS = ("feature", "test", "probe", "status")
+# added by the report itself: dropped when a results.json is re-read (those in KEPT_FIELDS are also written to it)
 DERIVED_FIELDS = ("id", "minimal", "shown", "scene_file", "scene_text", "c_source", "replay", "page", "heatmap",
-                  "pixels_js", "rule_numbers")  # added by the report itself, dropped when a results.json is re-read
+                  "pixels_js", "rule_numbers", "show_rule", "problem", "worst_values", "has_limit")
+KEPT_FIELDS = ("id", "page", "minimal", "scene_file", "replay")
 
 
 class ReportInputError(Exception):

@@ -84,7 +84,7 @@ def ambiguity(cases: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return sorted(reasons.values(), key=lambda e: -e["cases"])
 
 
-_SIGNAL = re.compile(r"killed by (SIG[A-Z0-9]+)|exit(?:ed)? (?:code|status|with) (-?\d+)")
+_SIGNAL = re.compile(r"killed by (SIG[A-Z0-9]+)|exit(?:ed with)? status (-?\d+)")  # conformance/backends/worker.py
 
 
 def problem(case: dict[str, Any]) -> dict[str, str]:
@@ -92,7 +92,9 @@ def problem(case: dict[str, Any]) -> dict[str, str]:
     detail = case.get("detail") or ""
     what, _, stderr = detail.partition("; stderr: ")
     match = _SIGNAL.search(what)
-    signal = (match.group(1) or f"exit {match.group(2)}") if match else ""
+    signal = (match.group(1) or f"exit status {match.group(2)}") if match else ""
+    if not signal and case["status"] == "timeout":
+        signal = "SIGKILL, sent by litmus at the time limit"
     return {"what": what, "signal": signal, "stderr": stderr}
 
 
@@ -139,8 +141,12 @@ def pixel_rule_numbers(px: dict[str, Any], worst: dict[str, Any] | None) -> list
 
 
 def case_key(case: dict[str, Any]) -> tuple[str, str, str]:
-    """How runs are matched: hypothesis's examples differ between runs, so by (feature, test, probe)."""
-    return (case["feature"], case["test"], case["probe"])
+    """How runs are matched: hypothesis's examples differ between runs, so by (feature, test, probe).
+
+    The test is its node id without the directory, which depends on pytest's rootdir (where the run started).
+    """
+    file, sep, rest = case["test"].partition("::")
+    return (case["feature"], file.rsplit("/", 1)[-1] + sep + rest, case["probe"])
 
 
 def outcomes(cases: list[dict[str, Any]]) -> dict[tuple[str, str, str], dict[str, Any]]:
