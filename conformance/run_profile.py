@@ -27,6 +27,7 @@ from typing import Any
 import pytest
 
 _SECONDS: dict[tuple[str, str], float] = defaultdict(float)
+_CPU: dict[tuple[str, str], float] = defaultdict(float)  # this process's CPU seconds (the worker's are apart)
 _CALLS: dict[tuple[str, str], int] = defaultdict(int)
 _PHASE = ["generate"]
 _START = [0.0]
@@ -37,12 +38,13 @@ def _timed(owner: Any, name: str, bucket: str, after: Callable[[Any, float], Non
     original = getattr(owner, name)
 
     def wrapper(*args: Any, **kwargs: Any) -> Any:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         try:
             out = original(*args, **kwargs)
         finally:
             dt = time.perf_counter() - start
             _SECONDS[(_PHASE[0], bucket)] += dt
+            _CPU[(_PHASE[0], bucket)] += time.process_time() - cpu
             _CALLS[(_PHASE[0], bucket)] += 1
         if after is not None:
             after(out, dt)
@@ -63,11 +65,12 @@ def _shrink_phase(owner: Any, name: str) -> None:
 
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         _PHASE[0] = "shrink"
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         try:
             return original(*args, **kwargs)
         finally:
             _SECONDS[("shrink", "phase total")] += time.perf_counter() - start
+            _CPU[("shrink", "phase total")] += time.process_time() - cpu
             _PHASE[0] = "generate"
 
     _PATCHES.append((owner, name, original))
@@ -88,24 +91,31 @@ def pytest_configure(config: pytest.Config) -> None:
     _timed(harness, "failure_message", "recording")
     _shrink_phase(ConjectureRunner, "shrink_interesting_examples")
     _START[0] = time.perf_counter()
+    _START.append(time.process_time())
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:
-    total = time.perf_counter() - _START[0]
+    total, cpu_total = time.perf_counter() - _START[0], time.process_time() - _START[1]
     for owner, name, original in reversed(_PATCHES):
         setattr(owner, name, original)
     _PATCHES.clear()
-    shrink = _SECONDS.get(("shrink", "phase total"), 0.0)
-    rest = total - shrink
+    shrink, cpu_shrink = _SECONDS.get(("shrink", "phase total"), 0.0), _CPU.get(("shrink", "phase total"), 0.0)
     buckets = ["probes (worker round trip)", "  of which GL (in the worker)", "oracle (shade, GL_SPEC bounds)",
                "judging", "recording"]
-    lines = [f"\n[run profile] wall {total:.1f} s: shrinking {shrink:.1f} s, the rest {rest:.1f} s"]
-    lines.append(f"  {'':38} {'not shrinking':>14} {'shrinking':>10} {'calls':>8}")
-    for phase_total, phase in ((rest, "generate"), (shrink, "shrink")):
-        spent = sum(_SECONDS.get((phase, b), 0.0) for b in buckets if not b.startswith(" "))
-        _SECONDS[(phase, "hypothesis, strategies, pytest (rest)")] = phase_total - spent
-    for b in [*buckets, "hypothesis, strategies, pytest (rest)"]:
-        g, s = _SECONDS.get(("generate", b), 0.0), _SECONDS.get(("shrink", b), 0.0)
+    rest_name = "hypothesis, strategies, pytest (rest)"
+    for phase, wall, cpu in (("generate", total - shrink, cpu_total - cpu_shrink), ("shrink", shrink, cpu_shrink)):
+        own = [b for b in buckets if not b.startswith(" ")]
+        _SECONDS[(phase, rest_name)] = wall - sum(_SECONDS.get((phase, b), 0.0) for b in own)
+        _CPU[(phase, rest_name)] = cpu - sum(_CPU.get((phase, b), 0.0) for b in own)
+    lines = [f"\n[run profile] wall {total:.1f} s (this process's CPU {cpu_total:.1f} s): shrinking {shrink:.1f} s, "
+             f"the rest {total - shrink:.1f} s. Seconds wall (CPU of this process; the worker's GL time is its own)"]
+    lines.append(f"  {'':38} {'not shrinking':>18} {'shrinking':>18} {'calls':>7}")
+    for b in [*buckets, rest_name]:
+        cells = []
+        for phase in ("generate", "shrink"):
+            wall = _SECONDS.get((phase, b), 0.0)
+            cpu = "" if b.startswith(" ") else f"({_CPU.get((phase, b), 0.0):.1f})"
+            cells.append(f"{wall:>9.1f} {cpu:>8}")
         calls = _CALLS.get(("generate", b), 0) + _CALLS.get(("shrink", b), 0)
-        lines.append(f"  {b:38} {g:>12.1f} s {s:>8.1f} s {calls or '':>8}")
+        lines.append(f"  {b:38} {cells[0]} {cells[1]} {calls or '':>7}")
     print("\n".join(lines))
