@@ -43,7 +43,7 @@ UNDEFINED_BITS = ("vertex_eye_w_zero", "zero_normal", "beyond_float_range", "lig
 _W_ZERO, _ZERO_NORMAL, _BEYOND, _AT_VERTEX, _INF_ATT, _DEG_HALF, _EYE_AT = (1 << k for k in range(7))
 _BEYOND_FACE_BIT = 1 << 7  # (n.h)^s beyond GL's range on the front face; the back face's is the next bit
 _BEYOND_FACE = (_BEYOND_FACE_BIT, _BEYOND_FACE_BIT << 1)
-_TIE = 1 << 9  # a vertex exactly on a discontinuity: the general path must flag it (the back's: next bit)
+_TIE = 1 << 9  # a vertex exactly on a discontinuity: the general path must flag it
 
 # normal transform modes (lighting.py / geometry.eye_geometry)
 _SINGULAR, _NORMALIZE, _SCALED = 0, 1, 2
@@ -59,48 +59,13 @@ def _jit(**options: object):
 _prange = range if numba is None else numba.prange
 
 
-@_jit()
+@_jit(inline="always")
 def _unit(x, y, z):
     """v / |v| component by component, and whether |v| is 0 (then the result is 0): geometry.unit."""
     length = np.sqrt(x * x + y * y + z * z)
     if length == 0.0:
         return 0.0, 0.0, 0.0, True
     return x / length, y / length, z / length, False
-
-
-@_jit()
-def _light_face(sign, nx, ny, nz, ux, uy, uz, length, log_length, t0, t1, t2, h0, h1, h2, scale, wants_half,
-                spec_black, shininess, am0, am1, am2, dm0, dm1, dm2, sm0, sm1, sm2, lv, li):
-    """One light's ambient + diffuse and specular for one face (lighting._light_face), and its flag bits."""
-    bits = 0
-    sx, sy, sz = sign * nx, sign * ny, sign * nz
-    ndotl = sx * t0 + sy * t1 + sz * t2
-    gate = ndotl > 0.0
-    dfac = ndotl if (ndotl >= 0.0 or ndotl != ndotl) else 0.0  # np.maximum(ndotl, 0.0), NaN kept
-    base0 = am0 * lv[li, 11] + dfac * (dm0 * lv[li, 14])
-    base1 = am1 * lv[li, 12] + dfac * (dm1 * lv[li, 15])
-    base2 = am2 * lv[li, 13] + dfac * (dm2 * lv[li, 16])
-    spec0, spec1, spec2 = 0.0, 0.0, 0.0
-    if (shininess > 0.0 and wants_half) or not spec_black:
-        powered = 0.0
-        if shininess == 0.0:
-            powered = 1.0  # 0^0 = 1
-        # skipped where it cannot matter: gated off (n.VP < 0) or scaled by 0, and |n| <= 1 (so <= 1)
-        elif length > 1.0 or ndotl == 0.0 or (gate and scale != 0.0) or length != length:
-            w0, w1, w2 = sign * ux - h0, sign * uy - h1, sign * uz - h2
-            delta = 0.5 * (w0 * w0 + w1 * w1 + w2 * w2)
-            cos = length * (1.0 - delta)
-            if delta < 1.0 and cos > 0.0:
-                powered = np.exp(shininess * (log_length + np.log1p(-delta)))
-        if np.abs(powered) > GUARANTEED_RANGE:
-            bits |= _BEYOND_FACE_BIT
-        if not spec_black:
-            on0, on1, on2 = powered * (sm0 * lv[li, 17]), powered * (sm1 * lv[li, 18]), powered * (sm2 * lv[li, 19])
-            if ndotl == 0.0 and (on0 != 0.0 or on1 != 0.0 or on2 != 0.0):
-                bits |= _TIE
-            if gate:
-                spec0, spec1, spec2 = on0, on1, on2
-    return base0, base1, base2, spec0, spec1, spec2, bits
 
 
 def _kernel_py(pos, nrm, mv, ct, normal_mode, normal_flip, normal_scale, local_viewer, lf, lv,
@@ -172,6 +137,12 @@ def _kernel_py(pos, nrm, mv, ct, normal_mode, normal_flip, normal_scale, local_v
         pb1 = em_b[rb, 1] + am_b[ab, 1] * lv[0, 1]
         pb2 = em_b[rb, 2] + am_b[ab, 2] * lv[0, 2]
         qf0, qf1, qf2, qb0, qb1, qb2 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        amf0, amf1, amf2 = am_f[af, 0], am_f[af, 1], am_f[af, 2]
+        dmf0, dmf1, dmf2 = dm_f[df, 0], dm_f[df, 1], dm_f[df, 2]
+        smf0, smf1, smf2 = sm_f[sf, 0], sm_f[sf, 1], sm_f[sf, 2]
+        amb0, amb1, amb2 = am_b[ab, 0], am_b[ab, 1], am_b[ab, 2]
+        dmb0, dmb1, dmb2 = dm_b[db, 0], dm_b[db, 1], dm_b[db, 2]
+        smb0, smb1, smb2 = sm_b[sb, 0], sm_b[sb, 1], sm_b[sb, 2]
 
         for l_ in range(n_lights):
             li = l_ + 1
@@ -219,30 +190,54 @@ def _kernel_py(pos, nrm, mv, ct, normal_mode, normal_flip, normal_scale, local_v
                 bits |= _EYE_AT
             scale = att * spot
 
-            b0, b1, b2, s0, s1, s2, fb = _light_face(
-                1.0, nx, ny, nz, ux, uy, uz, length, log_length, t0, t1, t2, h0, h1, h2, scale, wants_half,
-                lf[l_, 5] != 0, shininess[0], am_f[af, 0], am_f[af, 1], am_f[af, 2], dm_f[df, 0], dm_f[df, 1],
-                dm_f[df, 2], sm_f[sf, 0], sm_f[sf, 1], sm_f[sf, 2], lv, li)
-            bits |= fb
-            if separate:
-                pf0, pf1, pf2 = pf0 + scale * b0, pf1 + scale * b1, pf2 + scale * b2
-                qf0, qf1, qf2 = qf0 + scale * s0, qf1 + scale * s1, qf2 + scale * s2
-            else:
-                pf0, pf1, pf2 = pf0 + scale * (b0 + s0), pf1 + scale * (b1 + s1), pf2 + scale * (b2 + s2)
-            if two_faces:
-                b0, b1, b2, s0, s1, s2, fb = _light_face(
-                    -1.0, nx, ny, nz, ux, uy, uz, length, log_length, t0, t1, t2, h0, h1, h2, scale, wants_half,
-                    lf[l_, 6] != 0, shininess[1], am_b[ab, 0], am_b[ab, 1], am_b[ab, 2], dm_b[db, 0], dm_b[db, 1],
-                    dm_b[db, 2], sm_b[sb, 0], sm_b[sb, 1], sm_b[sb, 2], lv, li)
-                bits |= fb << 1  # _BEYOND_FACE_BIT -> the back face's bit; _TIE << 1 is folded back below
-                if separate:
+            for face in range(2 if two_faces else 1):  # lighting._light_face, once per face
+                if face == 0:
+                    sign, spec_black, shin = 1.0, lf[l_, 5] != 0, shininess[0]
+                    am0, am1, am2, dm0, dm1, dm2, sm0, sm1, sm2 = amf0, amf1, amf2, dmf0, dmf1, dmf2, smf0, smf1, smf2
+                else:
+                    sign, spec_black, shin = -1.0, lf[l_, 6] != 0, shininess[1]
+                    am0, am1, am2, dm0, dm1, dm2, sm0, sm1, sm2 = amb0, amb1, amb2, dmb0, dmb1, dmb2, smb0, smb1, smb2
+                sx, sy, sz = sign * nx, sign * ny, sign * nz
+                ndotl = sx * t0 + sy * t1 + sz * t2
+                gate = ndotl > 0.0
+                dfac = ndotl if (ndotl >= 0.0 or ndotl != ndotl) else 0.0  # np.maximum(ndotl, 0.0), NaN kept
+                b0 = am0 * lv[li, 11] + dfac * (dm0 * lv[li, 14])
+                b1 = am1 * lv[li, 12] + dfac * (dm1 * lv[li, 15])
+                b2 = am2 * lv[li, 13] + dfac * (dm2 * lv[li, 16])
+                s0, s1, s2 = 0.0, 0.0, 0.0
+                if (shin > 0.0 and wants_half) or not spec_black:
+                    powered = 0.0
+                    if shin == 0.0:
+                        powered = 1.0  # 0^0 = 1
+                    # skipped where it cannot matter: gated off (n.VP < 0) or scaled by 0, and |n| <= 1
+                    elif length > 1.0 or ndotl == 0.0 or (gate and scale != 0.0) or length != length:
+                        w0, w1, w2 = sign * ux - h0, sign * uy - h1, sign * uz - h2
+                        delta = 0.5 * (w0 * w0 + w1 * w1 + w2 * w2)
+                        cos = length * (1.0 - delta)
+                        if delta < 1.0 and cos > 0.0:
+                            powered = np.exp(shin * (log_length + np.log1p(-delta)))
+                    if np.abs(powered) > GUARANTEED_RANGE:
+                        bits |= _BEYOND_FACE_BIT << face
+                    if not spec_black:
+                        on0 = powered * (sm0 * lv[li, 17])
+                        on1 = powered * (sm1 * lv[li, 18])
+                        on2 = powered * (sm2 * lv[li, 19])
+                        if ndotl == 0.0 and (on0 != 0.0 or on1 != 0.0 or on2 != 0.0):
+                            bits |= _TIE
+                        if gate:
+                            s0, s1, s2 = on0, on1, on2
+                if face == 0:
+                    if separate:
+                        pf0, pf1, pf2 = pf0 + scale * b0, pf1 + scale * b1, pf2 + scale * b2
+                        qf0, qf1, qf2 = qf0 + scale * s0, qf1 + scale * s1, qf2 + scale * s2
+                    else:
+                        pf0, pf1, pf2 = pf0 + scale * (b0 + s0), pf1 + scale * (b1 + s1), pf2 + scale * (b2 + s2)
+                elif separate:
                     pb0, pb1, pb2 = pb0 + scale * b0, pb1 + scale * b1, pb2 + scale * b2
                     qb0, qb1, qb2 = qb0 + scale * s0, qb1 + scale * s1, qb2 + scale * s2
                 else:
                     pb0, pb1, pb2 = pb0 + scale * (b0 + s0), pb1 + scale * (b1 + s1), pb2 + scale * (b2 + s2)
 
-        if bits & (_TIE << 1):
-            bits |= _TIE
         mask[i] = bits
         _store(pri_u[0], pri_c[0], sec_u[0], sec_c[0], i, pf0, pf1, pf2, al_f[0 if al_f.shape[0] == 1 else i],
                qf0, qf1, qf2)
@@ -265,12 +260,12 @@ _kernel = _jit(parallel=True)(_kernel_py)
 _kernel_serial = _jit()(_twin(_kernel_py, "_kernel_serial"))
 
 
-@_jit()
+@_jit(inline="always")
 def _clamp(x):
     return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)  # np.clip(x, 0, 1), NaN kept
 
 
-@_jit()
+@_jit(inline="always")
 def _store(pu, pc, su, sc, i, r0, r1, r2, alpha, q0, q1, q2):
     pu[i, 0], pu[i, 1], pu[i, 2], pu[i, 3] = r0, r1, r2, alpha
     pc[i, 0], pc[i, 1], pc[i, 2], pc[i, 3] = _clamp(r0), _clamp(r1), _clamp(r2), _clamp(alpha)
