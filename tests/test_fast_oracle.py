@@ -124,11 +124,13 @@ def test_fast_path_against_the_reference_on_hard_regions(region: str) -> None:
 
 
 def test_benchmark_scene_and_per_vertex_materials_agree() -> None:
-    """Many vertices through every branch the strategies' small scenes may miss: two faces, separate
-    specular, colour-material per-vertex colours on both faces, local viewer, GL_NORMALIZE."""
-    base = benchmark_scene(8, 3000, seed=3)
+    """Enough vertices for the parallel kernel (the strategies' scenes take the serial one), through every
+    branch: two faces, separate specular, colour-material per-vertex colours on both faces, local viewer,
+    GL_NORMALIZE."""
+    n = fast.PARALLEL_FROM + 1000
+    base = benchmark_scene(8, n, seed=3)
     rng = np.random.default_rng(1)
-    colors = np.c_[rng.uniform(-0.5, 1.5, (3000, 3)), rng.uniform(0, 1, 3000)]
+    colors = np.c_[rng.uniform(-0.5, 1.5, (n, 3)), rng.uniform(0, 1, n)]
     variants = {
         "benchmark": base,
         "two-sided, separate, colour material": Scene(
@@ -148,7 +150,7 @@ def test_benchmark_scene_and_per_vertex_materials_agree() -> None:
 def test_results_do_not_depend_on_the_thread_count() -> None:
     import numba
 
-    scene = benchmark_scene(3, 5000, seed=2)
+    scene = benchmark_scene(3, fast.PARALLEL_FROM + 1000, seed=2)
     before = numba.get_num_threads()
     try:
         numba.set_num_threads(1)
