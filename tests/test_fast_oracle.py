@@ -138,7 +138,7 @@ def test_benchmark_scene_and_per_vertex_materials_agree() -> None:
                                                        color_control="separate_specular"),
             material=Materials(Material(specular=(1, 0.5, 0.2, 1), shininess=100.0),
                                Material(specular=(0.3, 0.3, 1, 1), shininess=3.0, emission=(0.1, 0, 0, 1))),
-            color_material=ColorMaterial(True, "front_and_back", "specular"), normalize=True,
+            color_material=ColorMaterial(True, "front_and_back", "specular"), normalize=True, primitive="points",
             vertices=base.vertices.__class__(base.vertices.position, base.vertices.normal * 3.0, colors)),
     }
     for label, scene in variants.items():
