@@ -2,8 +2,9 @@
 
 lighting.py evaluates the equation one light at a time over whole arrays, through tracked.py, keeping every
 term: general, but each of its ~60 operations per vertex-light is a numpy call writing an (N,) temporary.
-Here a numba kernel (``parallel=True``, one loop iteration per vertex, every intermediate in registers)
-does the same operations in the same order, with the same stable formulas:
+Here a numba kernel (one loop iteration per vertex, every intermediate in registers; ``parallel=True`` from
+PARALLEL_FROM vertices, a serial twin below) does the same operations in the same order, with the same
+stable formulas:
 
 * ``(n.h)^s`` and the spot factor as ``exp(s * (log|n| + log1p(-|a - b|^2 / 2)))``;
 * ``cos(cutoff)`` as ``sin(90 - cutoff)`` (computed once per light, in Python, exactly as lighting.py does);
@@ -12,8 +13,8 @@ does the same operations in the same order, with the same stable formulas:
 
 So results agree with lighting.py to the last bit except where numba's libm exp / log1p / log and numpy's
 differ (an ulp or two; tests/test_fast_oracle.py checks both the agreement and the mpmath reference).
-It skips what cannot change a result: the spot power outside the cone, and the specular power where
-``n.VP < 0`` and ``|n| <= 1`` (the term is gated off and the power cannot leave GL's range).
+It skips what cannot change a result: the spot power outside the cone, and the specular power where the
+term is gated off (``n.VP < 0``) or scaled by 0, and ``|n| <= 1`` (so the power cannot leave GL's range).
 
 What it does not do, it declines (``shade_fast`` returns None and ``shade`` takes the general path): an
 error model, the per-term breakdown, float32, the Phong form, unlit scenes, numba missing, and scenes where
@@ -34,7 +35,7 @@ from oracle.scene import Scene
 
 try:  # numba is a dependency, but the oracle must still work (through the general path) without it
     import numba
-except ImportError:  # pragma: no cover - exercised by tests that hide numba
+except ImportError:  # then available() is False (tests/test_fast_oracle.py hides numba the same way)
     numba = None
 
 # undefined-result kinds, one bit each in the kernel's per-vertex mask (names as lighting.py's Shading.undefined)
