@@ -94,6 +94,39 @@ _last_rewrite: dict[str, float] = {}
 REWRITE_COST: dict[str, float] = {"count": 0, "seconds": 0.0}  # in this process, read by ``litmus run``
 
 
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """Make each test's examples independent of which tests ran before it (see freeze_hypothesis_constants)."""
+    freeze_hypothesis_constants()
+
+
+def freeze_hypothesis_constants() -> bool:
+    """Freeze the literal constants hypothesis mixes into its draws; True where this hypothesis allows it.
+
+    Hypothesis draws about 5% of its numbers from the literals in the source of every *loaded* local module,
+    cached per kind of draw at its first use. Modules that tests import lazily (the report, the oracle's fast
+    path) therefore changed the examples of the tests after them: the same derandomised test drew other scenes
+    after `many_lights` than alone. Frozen once collection has imported every suite module, the set is the same
+    for any selection of features. (Private hypothesis API, 6.1xx; without it the old behaviour stays.)
+    """
+    try:
+        from hypothesis.internal.conjecture import providers
+    except ImportError:  # pragma: no cover
+        return False
+    current = getattr(providers, "_get_local_constants", None)
+    if current is None:
+        return False
+    if getattr(current, "litmus_frozen", False):
+        return True
+    frozen = current()
+
+    def frozen_constants():  # -> hypothesis's private Constants
+        return frozen
+
+    frozen_constants.litmus_frozen = True  # type: ignore[attr-defined]
+    providers._get_local_constants = frozen_constants
+    return True
+
+
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None):
     """At a feature module's end, rewrite the HTML report (no charts), so a killed run leaves a readable one."""

@@ -1,0 +1,34 @@
+"""Hypothesis's examples must not depend on which modules earlier tests imported (conformance/plugin.py)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+PROBE = textwrap.dedent("""
+    import sys
+    from hypothesis.internal.conjecture import providers
+    import conformance.plugin as plugin
+    providers._get_local_constants()  # what collection has loaded so far
+    if sys.argv[1] == "freeze":
+        assert plugin.freeze_hypothesis_constants()
+    sys.path.insert(0, sys.argv[2])
+    import litmus_lazy_module  # a module a test imports lazily, with a literal of its own
+    print(any(abs(f - 0.123456789125) < 1e-15 for f in providers._get_local_constants().floats))
+""")
+
+
+def _sees_lazy_literal(mode: str, tmp_path: Path) -> bool:
+    (tmp_path / "litmus_lazy_module.py").write_text("THRESHOLD = 0.123456789125\n")
+    out = subprocess.run([sys.executable, "-c", PROBE, mode, str(tmp_path)], capture_output=True, text=True,
+                         timeout=120, check=True)
+    return out.stdout.strip() == "True"
+
+
+def test_hypothesis_constants_are_frozen_after_collection(tmp_path: Path) -> None:
+    # without the freeze a lazily imported module's literal joins hypothesis's draws (the test can fail)...
+    assert _sees_lazy_literal("plain", tmp_path)
+    # ...with it, the set stays what it was when collection finished
+    assert not _sees_lazy_literal("freeze", tmp_path)
