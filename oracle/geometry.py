@@ -83,6 +83,8 @@ def eye_geometry(scene: Scene, model: t.ErrorModel | None, dtype: type = np.floa
     nobj = [t.track(v.normal[:, k].astype(dtype), model) for k in range(3)]
     ct = [[t.rounded(dtype(c[r, k]), model) for k in range(3)] for r in range(3)]
     cn = tuple(ct[r][0] * nobj[0] + ct[r][1] * nobj[1] + ct[r][2] * nobj[2] for r in range(3))
+    if model is not None and det != 0.0:
+        cn = _inversion_allowance(cn, mv, model)
     singular = np.full(n_vertices, det == 0.0)
     if det == 0.0:
         normal: Vec = (cn[0] * 0.0, cn[1] * 0.0, cn[2] * 0.0)
@@ -109,6 +111,20 @@ def eye_geometry(scene: Scene, model: t.ErrorModel | None, dtype: type = np.floa
     else:
         length = norm(normal)
     return EyeGeometry(vertex, normal, length, normal_unit, undefined)
+
+
+def _inversion_allowance(cn: Vec, mv: np.ndarray, model: t.ErrorModel) -> Vec:
+    """Widen the transformed normal's bound by what any inversion of the modelview may cost.
+
+    The spec says normals go through the inverse transpose, not how to invert: an inverse accurate to u per
+    operation is the exact inverse of M + dM with |dM| <= 3u |M|, and d(M^-T n) = -M^-T dM^T M^-T n, so the
+    result may be off by kappa(M) 3u |M^-T n| (first order; kappa the 2-norm condition number). This also
+    covers the cancellation in the oracle's own cofactors. A modelview with kappa near 1/u (1e5 for GL's
+    allowance) leaves the normal's direction undetermined.
+    """
+    kappa = float(np.linalg.cond(mv[:3, :3]))
+    allowance = 3.0 * model.u * kappa * t.value(norm(cn))
+    return tuple(t.Tracked(t.value(x), t.error(x) + allowance, model) for x in cn)
 
 
 @dataclass
