@@ -30,7 +30,15 @@ import types
 import numpy as np
 
 from oracle.geometry import cofactors3, eye_light, matrix, norm, unit
-from oracle.lighting import FACES, GUARANTEED_RANGE, FaceShading, Shading, _is_black, _material_colors
+from oracle.lighting import (
+    FACES,
+    GUARANTEED_RANGE,
+    FaceShading,
+    Shading,
+    _beyond_range,
+    _is_black,
+    _material_colors,
+)
 from oracle.scene import Scene
 
 try:  # numba is a dependency, but the oracle must still work (through the general path) without it
@@ -156,6 +164,9 @@ def _kernel_py(pos, nrm, mv, ct, normal_mode, normal_flip, normal_scale, local_v
                 t0, t1, t2, at_vertex = _unit(q0, q1, q2)
                 if at_vertex:
                     bits |= _AT_VERTEX
+                q_squared = q0 * q0 + q1 * q1 + q2 * q2
+                if q_squared > 0.0 and (q_squared < 2.0**-64 or q_squared > 2.0**64):
+                    bits |= _BEYOND
                 att = 1.0
                 if lf[l_, 1] != 0:
                     d2 = q0 * q0 + q1 * q1 + q2 * q2
@@ -334,6 +345,8 @@ def shade_fast(scene: Scene) -> Shading | None:
         el = eye_light(light, None, np.float64)
         if el.directional:
             to_light, zero = unit(tuple(el.position[:3]))
+            constant_undefined["beyond_float_range"] = constant_undefined.get("beyond_float_range", False) \
+                or bool(_beyond_range(el.position[:3]))
             f[0] = 1
             v[:3] = [_scalar(x) for x in to_light]
             constant_undefined["zero_light_direction"] = constant_undefined.get("zero_light_direction", False) \
@@ -348,6 +361,8 @@ def shade_fast(scene: Scene) -> Shading | None:
             s_hat, zero_dir = unit(tuple(el.spot_direction))
             constant_undefined["zero_spot_direction"] = constant_undefined.get("zero_spot_direction", False) \
                 or bool(zero_dir)
+            constant_undefined["beyond_float_range"] = constant_undefined.get("beyond_float_range", False) \
+                or bool(_beyond_range(el.spot_direction))
             f[2] = 1
             v[6:9] = [_scalar(x) for x in s_hat]
             v[9] = float(light.spot_exponent)
@@ -384,6 +399,8 @@ def shade_fast(scene: Scene) -> Shading | None:
     for name, on in constant_undefined.items():
         if on:
             undefined[name] = np.ones(n, dtype=bool)
+            if name == "beyond_float_range":
+                shared_beyond = undefined[name]
     shared = np.zeros(n, dtype=bool)
     for name, m in undefined.items():
         if name != "beyond_float_range":

@@ -180,6 +180,12 @@ class _LightGeometry:
     undefined: dict[str, np.ndarray]
 
 
+def _beyond_range(v: Vec) -> np.ndarray:
+    """Where a vector to be normalised is non-zero but its length is outside [2^-32, 2^32] (spec 2.1.1)."""
+    squared = t.value(t.dot3(tuple(v), tuple(v)))
+    return (squared > 0.0) & ((squared < GUARANTEED_RANGE**-2) | (squared > GUARANTEED_RANGE**2))
+
+
 def _light_geometry(light: Light, geo: EyeGeometry, eye_dir: Vec, n: int, specular: bool, half_matters: bool,
                     model: t.ErrorModel | None, dtype: type) -> _LightGeometry:
     el = eye_light(light, model, dtype)
@@ -187,12 +193,15 @@ def _light_geometry(light: Light, geo: EyeGeometry, eye_dir: Vec, n: int, specul
     if el.directional:
         to_light, zero = unit(tuple(el.position[:3]))
         undefined["zero_light_direction"] = np.broadcast_to(zero, (n,)).copy()
+        undefined["beyond_float_range"] = np.broadcast_to(_beyond_range(el.position[:3]), (n,)).copy()
         attenuation: t.Value = 1.0
     else:
         w = el.position[3]
         vp = tuple(el.position[k] / w - geo.vertex[k] for k in range(3))
         to_light, at_vertex = unit(vp)
         undefined["light_at_vertex"] = at_vertex
+        # a light 1e-19 from the vertex: |VP|^2 = 1e-38 is below float32's normal range (llvmpipe flushes it)
+        undefined["beyond_float_range"] = np.broadcast_to(_beyond_range(vp), (n,)).copy()
         if light.attenuation == (1.0, 0.0, 0.0):
             attenuation = 1.0
         else:
@@ -201,8 +210,7 @@ def _light_geometry(light: Light, geo: EyeGeometry, eye_dir: Vec, n: int, specul
             denom = k0 + k1 * t.sqrt(d2) + k2 * d2
             zero_denom = t.value(denom) == 0.0
             undefined["infinite_attenuation"] = zero_denom
-            undefined["beyond_float_range"] = np.broadcast_to(
-                np.abs(t.value(denom)) < 1.0 / GUARANTEED_RANGE, (n,)).copy()
+            undefined["beyond_float_range"] |= np.abs(t.value(denom)) < 1.0 / GUARANTEED_RANGE
             attenuation = t.where(zero_denom, 0.0, 1.0 / t.where(zero_denom, 1.0, denom))
 
     spot: t.Value = 1.0
@@ -211,6 +219,8 @@ def _light_geometry(light: Light, geo: EyeGeometry, eye_dir: Vec, n: int, specul
     if light.is_spot:
         s_hat, zero_dir = unit(tuple(el.spot_direction))
         undefined["zero_spot_direction"] = np.broadcast_to(zero_dir, (n,)).copy()
+        undefined["beyond_float_range"] = undefined.get("beyond_float_range", np.zeros(n, dtype=bool)) | \
+            _beyond_range(el.spot_direction)
         # P_iV . s^ with P_iV = -VP_i: computed as 1 - |VP_i + s^|^2 / 2 (both unit)
         summed = tuple(to_light[k] + s_hat[k] for k in range(3))
         sdot, powered = _pow_cos(summed, 1.0, float(light.spot_exponent))

@@ -409,3 +409,22 @@ def test_gl_spec_bound_covers_a_half_vector_whose_direction_rounding_decides() -
     assert v_neg == 0.0
     assert e_pos >= v_pos - v_neg
     assert e_neg >= v_pos - v_neg
+
+
+@pytest.mark.parametrize(("tiny", "ordinary"), [
+    # |VP|^2 = 1e-38: below float32's normal range; 1e-3 away is fine
+    (Light(position=(0.0, 0.0, 1e-19, 1.0)), Light(position=(0.0, 0.0, 1e-3, 1.0))),
+    # a directional light whose direction has length 1e-30
+    (Light(position=(0.0, 0.0, 1e-30, 0.0)), Light(position=(0.0, 0.0, 1e-3, 0.0))),
+    (Light(position=(0.0, 0.0, 2.0, 1.0), spot_direction=(0.0, 0.0, -1e-30), spot_cutoff=45.0),
+     Light(position=(0.0, 0.0, 2.0, 1.0), spot_direction=(0.0, 0.0, -1e-3), spot_cutoff=45.0)),
+])
+def test_vectors_normalised_from_beyond_gls_range_are_undefined(tiny: Light, ordinary: Light) -> None:
+    # spec 2.1.1 guarantees magnitudes from 2^-32 to 2^32 only; an implementation may flush 1e-38 to 0
+    vertices = Vertices(np.array([[0.0, 0.0, 0.0, 1.0]]), np.array([[0.0, 0.0, 1.0]]))
+    scene = Scene(lights=(tiny,), primitive="points", vertices=vertices)
+    for s in (shade(scene), shade(scene, terms=False)):
+        assert s.undefined["beyond_float_range"][0]
+        assert s.front.primary_lo[0, 0] == 0.0 and s.front.primary_hi[0, 0] == 1.0
+    control = shade(Scene(lights=(ordinary,), primitive="points", vertices=vertices))
+    assert not any(mask[0] for mask in control.undefined.values())
