@@ -68,19 +68,291 @@ def _jit(**options: object):
 _prange = range if numba is None else numba.prange
 
 
+if numba is not None:
+    from llvmlite import ir as _ir
+    from numba.extending import intrinsic as _intrinsic
+
+    @_intrinsic
+    def _bits(typingctx, x):
+        """The float64's bit pattern as an int64 (a register bitcast, which vectorises)."""
+        def codegen(context, builder, signature, args):
+            return builder.bitcast(args[0], _ir.IntType(64))
+        return numba.types.int64(numba.types.float64), codegen
+
+    @_intrinsic
+    def _from_bits(typingctx, x):
+        """The float64 with this int64 bit pattern."""
+        def codegen(context, builder, signature, args):
+            return builder.bitcast(args[0], _ir.DoubleType())
+        return numba.types.float64(numba.types.int64), codegen
+else:  # never called without numba (available() is False); pure-Python stand-ins keep the module importable
+    import struct
+
+    def _bits(x: float) -> int:
+        return struct.unpack("<q", struct.pack("<d", x))[0]
+
+    def _from_bits(i: int) -> float:
+        return struct.unpack("<d", struct.pack("<q", i))[0]
+
+
+# exp and log1p written out (fdlibm's e_exp.c and s_log1p.c as musl has them, with selects for branches) so that
+# LLVM can vectorise the loops that call them: libm's scalar calls stop it, and numba no longer has SVML
+_SHIFT = 6755399441055744.0  # 1.5 * 2^52: x + _SHIFT rounds x to an integer, found in the low bits
+_INV_LN2 = 1.44269504088896338700e+00
+_LN2_HI, _LN2_LO = 6.93147180369123816490e-01, 1.90821492927058770002e-10
+_P1, _P2, _P3 = 1.66666666666666019037e-01, -2.77777777770155933842e-03, 6.61375632143793436117e-05
+_P4, _P5 = -1.65339022054652515390e-06, 4.13813679705723846039e-08
+_LG1, _LG2, _LG3 = 6.666666666666735130e-01, 3.999999999940941908e-01, 2.857142874366239149e-01
+_LG4, _LG5, _LG6 = 2.222219843214978396e-01, 1.818357216161805012e-01, 1.531383769920937332e-01
+_LG7 = 1.479819860511658591e-01
+_SHIFT_BITS = 0x4338000000000000
+
+
+@_jit(inline="always")
+def _exp(x):
+    """e^x within 1 ulp (fdlibm), branch-free; NaN in, NaN out; 0 below -745.2, inf above 709.8."""
+    x = -746.0 if x < -746.0 else x  # written so that NaN passes through
+    x = 710.0 if x > 710.0 else x
+    t = x * _INV_LN2 + _SHIFT
+    k = _bits(t) - _SHIFT_BITS
+    kd = t - _SHIFT
+    hi = x - kd * _LN2_HI  # exact: _LN2_HI has 32 significant bits and |k| < 2^11
+    lo = kd * _LN2_LO
+    r = hi - lo
+    rr = r * r
+    c = r - rr * (_P1 + rr * (_P2 + rr * (_P3 + rr * (_P4 + rr * _P5))))
+    y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi)
+    k1 = k >> 1  # 2^k in two normal factors, so that subnormal results round once
+    k2 = k - k1
+    return (y * _from_bits((k1 + 1023) << 52)) * _from_bits((k2 + 1023) << 52)
+
+
+@_jit(inline="always")
+def _log_reduced(f, k, c):
+    """log(2^k (1 + f)) + c for f in [sqrt(2)/2 - 1, sqrt(2) - 1] (fdlibm's polynomial in s = f / (2 + f))."""
+    hfsq = 0.5 * f * f
+    s = f / (2.0 + f)
+    z = s * s
+    w = z * z
+    t1 = w * (_LG2 + w * (_LG4 + w * _LG6))
+    t2 = z * (_LG1 + w * (_LG3 + w * (_LG5 + w * _LG7)))
+    dk = _from_bits(k + _SHIFT_BITS) - _SHIFT  # float(k), vectorisably
+    return s * (hfsq + (t2 + t1)) + (dk * _LN2_LO + c) - hfsq + f + dk * _LN2_HI
+
+
+@_jit(inline="always")
+def _log(x):
+    """log(x) within 1 ulp (fdlibm's e_log.c), branch-free: -inf at 0, NaN below, inf and NaN kept."""
+    subnormal = x < 2.2250738585072014e-308
+    ui = _bits(x * 18014398509481984.0 if subnormal else x)  # times 2^54 into the normal range
+    hu = (ui >> 32) + (0x3ff00000 - 0x3fe6a09e)
+    k = (hu >> 20) - 0x3ff - (54 if subnormal else 0)
+    f = _from_bits((((hu & 0x000fffff) + 0x3fe6a09e) << 32) | (ui & 0xffffffff)) - 1.0  # x / 2^k - 1
+    y = _log_reduced(f, k, 0.0)
+    y = -np.inf if x == 0.0 else y
+    y = np.nan if x < 0.0 else y
+    return x if (x == np.inf or x != x) else y
+
+
+@_jit(inline="always")
+def _log1p(x):
+    """log(1 + x) within 1 ulp (fdlibm), branch-free; -inf at -1, NaN below, x itself for |x| < 2^-53."""
+    u = 1.0 + x
+    ui = _bits(u)
+    hu = (ui >> 32) + (0x3ff00000 - 0x3fe6a09e)
+    k = (hu >> 20) - 0x3ff
+    c = (1.0 - (u - x)) if k >= 2 else (x - (u - 1.0))  # log(1+x) - log(u), to first order
+    c = c / u if k < 54 else 0.0
+    f = _from_bits((((hu & 0x000fffff) + 0x3fe6a09e) << 32) | (ui & 0xffffffff)) - 1.0  # u / 2^k - 1
+    near_one = (x < 0.41421353816986084) & (x > -0.2928932188134524)  # 1 + x in [sqrt(2)/2, sqrt(2)): k = 0
+    k = 0 if near_one else k
+    c = 0.0 if near_one else c
+    f = x if near_one else f
+    y = _log_reduced(f, k, c)
+    y = x if np.abs(x) < 2.0**-53 else y  # also 0, -0 and subnormals
+    y = -np.inf if x == -1.0 else y
+    y = np.nan if x < -1.0 else y
+    return x if (x == np.inf or x != x) else y
+
+
 @_jit(inline="always")
 def _unit(x, y, z):
     """v / |v| component by component, and whether |v| is 0 (then the result is 0): geometry.unit."""
     length = np.sqrt(x * x + y * y + z * z)
-    if length == 0.0:
-        return 0.0, 0.0, 0.0, True
-    return x / length, y / length, z / length, False
+    zero = length == 0.0
+    return (0.0 if zero else x / length), (0.0 if zero else y / length), (0.0 if zero else z / length), zero
+@_jit(inline="always")
+def _clamp(x):
+    return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)  # np.clip(x, 0, 1), NaN kept
+
+
+@_jit(inline="always")
+def _store(pu, pc, su, sc, i, S, P, Q, j, alpha):
+    r0, r1, r2 = S[P * _STRIDE + j], S[(P + 1) * _STRIDE + j], S[(P + 2) * _STRIDE + j]
+    q0, q1, q2 = S[Q * _STRIDE + j], S[(Q + 1) * _STRIDE + j], S[(Q + 2) * _STRIDE + j]
+    pu[i, 0], pu[i, 1], pu[i, 2], pu[i, 3] = r0, r1, r2, alpha
+    pc[i, 0], pc[i, 1], pc[i, 2], pc[i, 3] = _clamp(r0), _clamp(r1), _clamp(r2), _clamp(alpha)
+    su[i, 0], su[i, 1], su[i, 2], su[i, 3] = q0, q1, q2, 1.0
+    sc[i, 0], sc[i, 1], sc[i, 2], sc[i, 3] = _clamp(q0), _clamp(q1), _clamp(q2), 1.0
+
+
+# the kernel works on chunks of CHUNK vertices held structure-of-arrays in one scratch vector, row r of a
+# chunk at [r * _STRIDE, r * _STRIDE + CHUNK): per light, a few branch-free loops over the chunk that LLVM
+# vectorises (4 float64 lanes with AVX2); the rows' constant offsets let it prove the rows apart
+CHUNK = 256
+(_VX, _VY, _VZ, _NX, _NY, _NZ, _UX, _UY, _UZ, _LEN, _LOGLEN, _EX, _EY, _EZ, _T0, _T1, _T2, _H0, _H1, _H2, _SCALE,
+ _AMF, _DMF, _SMF, _AMB, _DMB, _SMB, _PF, _QF, _PB, _QB) = (*range(21), *range(21, 39, 3), *range(39, 51, 3))
+_ROWS = 51
+_STRIDE = CHUNK + 8  # row to row, in float64s: rows 2 KiB apart would share the L1 cache's sets
+_P0, _O0 = _T0, _H1  # the inputs (position, normal) before the light rows are in use
+
+
+@_jit(inline="always")
+def _geometry_pass(S, B, mv, ct, normal_mode, normal_flip, normal_scale, local_viewer, any_specular):
+    """Per vertex of the chunk: eye position, normal (geometry.eye_geometry), |n| and log|n|, eye vector."""
+    m00, m01, m02, m03, m10, m11, m12, m13 = mv[0, 0], mv[0, 1], mv[0, 2], mv[0, 3], mv[1, 0], mv[1, 1], \
+        mv[1, 2], mv[1, 3]
+    m20, m21, m22, m23, m30, m31, m32, m33 = mv[2, 0], mv[2, 1], mv[2, 2], mv[2, 3], mv[3, 0], mv[3, 1], \
+        mv[3, 2], mv[3, 3]
+    c00, c01, c02, c10, c11, c12, c20, c21, c22 = ct[0, 0], ct[0, 1], ct[0, 2], ct[1, 0], ct[1, 1], ct[1, 2], \
+        ct[2, 0], ct[2, 1], ct[2, 2]
+    normalize = normal_mode == _NORMALIZE
+    for j in range(CHUNK):
+        p0, p1, p2, p3 = S[_P0 * _STRIDE + j], S[(_P0 + 1) * _STRIDE + j], S[(_P0 + 2) * _STRIDE + j], \
+            S[(_P0 + 3) * _STRIDE + j]
+        e0 = m00 * p0 + m01 * p1 + m02 * p2 + m03 * p3
+        e1 = m10 * p0 + m11 * p1 + m12 * p2 + m13 * p3
+        e2 = m20 * p0 + m21 * p1 + m22 * p2 + m23 * p3
+        w = m30 * p0 + m31 * p1 + m32 * p2 + m33 * p3
+        bits = _W_ZERO if w == 0.0 else 0
+        w = 1.0 if w == 0.0 else w
+        vx, vy, vz = e0 / w, e1 / w, e2 / w
+
+        o0, o1, o2 = S[_O0 * _STRIDE + j], S[(_O0 + 1) * _STRIDE + j], S[(_O0 + 2) * _STRIDE + j]
+        c0 = c00 * o0 + c01 * o1 + c02 * o2
+        c1 = c10 * o0 + c11 * o1 + c12 * o2
+        c2 = c20 * o0 + c21 * o1 + c22 * o2
+        f0, f1, f2 = (-c0, -c1, -c2) if normal_flip else (c0, c1, c2)
+        g0, g1, g2, _ = _unit(f0, f1, f2)
+        if normal_mode == _SINGULAR:
+            nx, ny, nz = c0 * 0.0, c1 * 0.0, c2 * 0.0
+        elif normalize:
+            nx, ny, nz = g0, g1, g2
+        else:  # GL_RESCALE_NORMAL's factor, or 1 / det
+            nx, ny, nz = c0 * normal_scale, c1 * normal_scale, c2 * normal_scale
+        ux, uy, uz, zero_normal = _unit(nx, ny, nz)
+        squared = c0 * c0 + c1 * c1 + c2 * c2
+        if normalize:
+            bits |= _ZERO_NORMAL if zero_normal else 0
+            bits |= _BEYOND if (not zero_normal and (squared < 2.0**-64 or squared > 2.0**64)) else 0
+        length = (0.0 if zero_normal else 1.0) if normalize else np.sqrt(nx * nx + ny * ny + nz * nz)
+        ex, ey, ez, eye_at = _unit(-vx, -vy, -vz)
+        if local_viewer:
+            bits |= _EYE_AT if (any_specular and eye_at) else 0
+        S[_VX * _STRIDE + j], S[_VY * _STRIDE + j], S[_VZ * _STRIDE + j] = vx, vy, vz
+        S[_NX * _STRIDE + j], S[_NY * _STRIDE + j], S[_NZ * _STRIDE + j] = nx, ny, nz
+        S[_UX * _STRIDE + j], S[_UY * _STRIDE + j], S[_UZ * _STRIDE + j] = ux, uy, uz
+        S[_LEN * _STRIDE + j] = length
+        S[_LOGLEN * _STRIDE + j] = 0.0 if length == 1.0 else _log(length)
+        S[_EX * _STRIDE + j] = ex if local_viewer else 0.0
+        S[_EY * _STRIDE + j] = ey if local_viewer else 0.0
+        S[_EZ * _STRIDE + j] = ez if local_viewer else 1.0
+        B[j] = bits
+
+
+@_jit(inline="always")
+def _light_pass(S, B, directional, attenuated, spot, wants_half, needs_specular, l0, l1, l2, k0, k1, k2,
+                d0, d1, d2, spot_exponent, cos_cutoff):
+    """Per vertex of the chunk: the unit vector to the light, attenuation x spot factor, the half vector."""
+    for j in range(CHUNK):
+        bits = 0
+        vx, vy, vz = S[_VX * _STRIDE + j], S[_VY * _STRIDE + j], S[_VZ * _STRIDE + j]
+        q0, q1, q2 = l0 - vx, l1 - vy, l2 - vz
+        u0, u1, u2, at_vertex = _unit(q0, q1, q2)
+        q_squared = q0 * q0 + q1 * q1 + q2 * q2
+        if not directional:
+            bits |= _AT_VERTEX if at_vertex else 0
+            bits |= _BEYOND if (q_squared > 0.0 and (q_squared < 2.0**-64 or q_squared > 2.0**64)) else 0
+        t0, t1, t2 = (l0, l1, l2) if directional else (u0, u1, u2)
+        denom = k0 + k1 * np.sqrt(q_squared) + k2 * q_squared
+        with_att = attenuated and not directional
+        if with_att:
+            bits |= _BEYOND if np.abs(denom) < 1.0 / GUARANTEED_RANGE else 0
+            bits |= _INF_ATT if denom == 0.0 else 0
+        att = (0.0 if denom == 0.0 else 1.0 / denom) if with_att else 1.0
+        g0, g1, g2 = t0 + d0, t1 + d1, t2 + d2
+        delta = 0.5 * (g0 * g0 + g1 * g1 + g2 * g2)
+        cos = 1.0 * (1.0 - delta)  # P_iV . s^ = 1 - |VP_i + s^|^2 / 2
+        margin = cos - cos_cutoff
+        powered = _exp(spot_exponent * (0.0 + _log1p(-delta)))
+        inside = 1.0 if spot_exponent == 0.0 else (powered if (delta < 1.0 and cos > 0.0) else 0.0)
+        factor = (inside if margin >= 0.0 else 0.0) if spot else 1.0
+        if spot:
+            bits |= _TIE if margin == 0.0 else 0
+        ex, ey, ez = S[_EX * _STRIDE + j], S[_EY * _STRIDE + j], S[_EZ * _STRIDE + j]
+        h0, h1, h2, zero_half = _unit(t0 + ex, t1 + ey, t2 + ez)
+        if wants_half and needs_specular:
+            bits |= _DEG_HALF if zero_half else 0
+        S[_T0 * _STRIDE + j], S[_T1 * _STRIDE + j], S[_T2 * _STRIDE + j] = t0, t1, t2
+        S[_H0 * _STRIDE + j] = h0 if wants_half else ex
+        S[_H1 * _STRIDE + j] = h1 if wants_half else ey
+        S[_H2 * _STRIDE + j] = h2 if wants_half else ez
+        S[_SCALE * _STRIDE + j] = att * factor
+        B[j] |= bits
+
+
+@_jit(inline="always")
+def _face_pass(S, B, AM, DM, SM, P, Q, sign, spec_black, shin, wants_half, separate, beyond_bit,
+               la0, la1, la2, ld0, ld1, ld2, ls0, ls1, ls2):
+    """One face's ambient, diffuse and specular terms of one light, added to the chunk's colour sums."""
+    with_power = (shin > 0.0 and wants_half) or not spec_black
+    for j in range(CHUNK):
+        bits = 0
+        sx, sy, sz = sign * S[_NX * _STRIDE + j], sign * S[_NY * _STRIDE + j], sign * S[_NZ * _STRIDE + j]
+        t0, t1, t2 = S[_T0 * _STRIDE + j], S[_T1 * _STRIDE + j], S[_T2 * _STRIDE + j]
+        h0, h1, h2 = S[_H0 * _STRIDE + j], S[_H1 * _STRIDE + j], S[_H2 * _STRIDE + j]
+        scale, length = S[_SCALE * _STRIDE + j], S[_LEN * _STRIDE + j]
+        ndotl = sx * t0 + sy * t1 + sz * t2
+        gate = ndotl > 0.0
+        dfac = ndotl if (ndotl >= 0.0 or ndotl != ndotl) else 0.0  # np.maximum(ndotl, 0.0), NaN kept
+        b0 = S[AM * _STRIDE + j] * la0 + dfac * (S[DM * _STRIDE + j] * ld0)
+        b1 = S[(AM + 1) * _STRIDE + j] * la1 + dfac * (S[(DM + 1) * _STRIDE + j] * ld1)
+        b2 = S[(AM + 2) * _STRIDE + j] * la2 + dfac * (S[(DM + 2) * _STRIDE + j] * ld2)
+        w0 = sign * S[_UX * _STRIDE + j] - h0
+        w1 = sign * S[_UY * _STRIDE + j] - h1
+        w2 = sign * S[_UZ * _STRIDE + j] - h2
+        delta = 0.5 * (w0 * w0 + w1 * w1 + w2 * w2)
+        cos = length * (1.0 - delta)
+        value = _exp(shin * (S[_LOGLEN * _STRIDE + j] + _log1p(-delta)))
+        # where it cannot matter (gated off, n.VP < 0, or scaled by 0, and |n| <= 1) it is 0, as in lighting.py
+        needed = length > 1.0 or ndotl == 0.0 or (gate and scale != 0.0) or length != length
+        powered = 1.0 if shin == 0.0 else (value if (needed and delta < 1.0 and cos > 0.0) else 0.0)
+        powered = powered if with_power else 0.0
+        bits |= beyond_bit if np.abs(powered) > GUARANTEED_RANGE else 0
+        on0 = powered * (S[SM * _STRIDE + j] * ls0)
+        on1 = powered * (S[(SM + 1) * _STRIDE + j] * ls1)
+        on2 = powered * (S[(SM + 2) * _STRIDE + j] * ls2)
+        if not spec_black:
+            bits |= _TIE if (ndotl == 0.0 and (on0 != 0.0 or on1 != 0.0 or on2 != 0.0)) else 0
+        lit = gate and not spec_black
+        s0, s1, s2 = (on0, on1, on2) if lit else (0.0, 0.0, 0.0)
+        p0, p1, p2 = S[P * _STRIDE + j], S[(P + 1) * _STRIDE + j], S[(P + 2) * _STRIDE + j]
+        if separate:
+            S[P * _STRIDE + j], S[(P + 1) * _STRIDE + j], S[(P + 2) * _STRIDE + j] = \
+                p0 + scale * b0, p1 + scale * b1, p2 + scale * b2
+            S[Q * _STRIDE + j] = S[Q * _STRIDE + j] + scale * s0
+            S[(Q + 1) * _STRIDE + j] = S[(Q + 1) * _STRIDE + j] + scale * s1
+            S[(Q + 2) * _STRIDE + j] = S[(Q + 2) * _STRIDE + j] + scale * s2
+        else:
+            S[P * _STRIDE + j], S[(P + 1) * _STRIDE + j], S[(P + 2) * _STRIDE + j] = \
+                p0 + scale * (b0 + s0), p1 + scale * (b1 + s1), p2 + scale * (b2 + s2)
+        B[j] |= bits
 
 
 def _kernel_py(pos, nrm, mv, ct, normal_mode, normal_flip, normal_scale, local_viewer, lf, lv,
             em_f, am_f, dm_f, sm_f, al_f, em_b, am_b, dm_b, sm_b, al_b, shininess, two_faces, separate,
             pri_u, pri_c, sec_u, sec_c, mask):
-    """Every vertex: geometry (geometry.eye_geometry), then each light for one or both faces (lighting.shade).
+    """Every chunk of vertices: geometry (geometry.eye_geometry), then each light for one or both faces.
 
     ``lf[l]``: directional, attenuated, spot, wants_half, needs_specular, specular black (front, back).
     ``lv[0, :3]``: the light model's ambient; ``lv[l + 1]``: VP's light end (P/w, or the unit direction),
@@ -89,173 +361,56 @@ def _kernel_py(pos, nrm, mv, ct, normal_mode, normal_flip, normal_scale, local_v
     """
     n = pos.shape[0]
     n_lights = lf.shape[0]
-    for i_ in _prange(n):
-        i = np.int64(i_)  # prange's index may be unsigned: keep "i or 0" row choices integer
-        bits = 0
-        p0, p1, p2, p3 = pos[i, 0], pos[i, 1], pos[i, 2], pos[i, 3]
-        e0 = mv[0, 0] * p0 + mv[0, 1] * p1 + mv[0, 2] * p2 + mv[0, 3] * p3
-        e1 = mv[1, 0] * p0 + mv[1, 1] * p1 + mv[1, 2] * p2 + mv[1, 3] * p3
-        e2 = mv[2, 0] * p0 + mv[2, 1] * p1 + mv[2, 2] * p2 + mv[2, 3] * p3
-        w = mv[3, 0] * p0 + mv[3, 1] * p1 + mv[3, 2] * p2 + mv[3, 3] * p3
-        if w == 0.0:
-            bits |= _W_ZERO
-            w = 1.0
-        vx, vy, vz = e0 / w, e1 / w, e2 / w
-
-        o0, o1, o2 = nrm[i, 0], nrm[i, 1], nrm[i, 2]
-        c0 = ct[0, 0] * o0 + ct[0, 1] * o1 + ct[0, 2] * o2
-        c1 = ct[1, 0] * o0 + ct[1, 1] * o1 + ct[1, 2] * o2
-        c2 = ct[2, 0] * o0 + ct[2, 1] * o1 + ct[2, 2] * o2
-        if normal_mode == _SINGULAR:
-            nx, ny, nz = c0 * 0.0, c1 * 0.0, c2 * 0.0
-        elif normal_mode == _NORMALIZE:
-            if normal_flip:
-                nx, ny, nz, _ = _unit(-c0, -c1, -c2)
-            else:
-                nx, ny, nz, _ = _unit(c0, c1, c2)
-        else:  # GL_RESCALE_NORMAL's factor, or 1 / det
-            nx, ny, nz = c0 * normal_scale, c1 * normal_scale, c2 * normal_scale
-        ux, uy, uz, zero_normal = _unit(nx, ny, nz)
-        if normal_mode == _NORMALIZE:
-            if zero_normal:
-                bits |= _ZERO_NORMAL
-                length = 0.0
-            else:
-                squared = c0 * c0 + c1 * c1 + c2 * c2
-                if squared < 2.0**-64 or squared > 2.0**64:
-                    bits |= _BEYOND
-                length = 1.0  # exactly, under GL_NORMALIZE
-        else:
-            length = np.sqrt(nx * nx + ny * ny + nz * nz)
-        log_length = np.log(length) if length != 1.0 else 0.0
-
-        if local_viewer:
-            ex, ey, ez, eye_at = _unit(-vx, -vy, -vz)
-        else:
-            ex, ey, ez, eye_at = 0.0, 0.0, 1.0, False
-
-        rf, af, df, sf = (0 if em_f.shape[0] == 1 else i), (0 if am_f.shape[0] == 1 else i), \
-            (0 if dm_f.shape[0] == 1 else i), (0 if sm_f.shape[0] == 1 else i)
-        rb, ab, db, sb = (0 if em_b.shape[0] == 1 else i), (0 if am_b.shape[0] == 1 else i), \
-            (0 if dm_b.shape[0] == 1 else i), (0 if sm_b.shape[0] == 1 else i)
-        # emission + a_cm * a_cs
-        pf0 = em_f[rf, 0] + am_f[af, 0] * lv[0, 0]
-        pf1 = em_f[rf, 1] + am_f[af, 1] * lv[0, 1]
-        pf2 = em_f[rf, 2] + am_f[af, 2] * lv[0, 2]
-        pb0 = em_b[rb, 0] + am_b[ab, 0] * lv[0, 0]
-        pb1 = em_b[rb, 1] + am_b[ab, 1] * lv[0, 1]
-        pb2 = em_b[rb, 2] + am_b[ab, 2] * lv[0, 2]
-        qf0, qf1, qf2, qb0, qb1, qb2 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-        amf0, amf1, amf2 = am_f[af, 0], am_f[af, 1], am_f[af, 2]
-        dmf0, dmf1, dmf2 = dm_f[df, 0], dm_f[df, 1], dm_f[df, 2]
-        smf0, smf1, smf2 = sm_f[sf, 0], sm_f[sf, 1], sm_f[sf, 2]
-        amb0, amb1, amb2 = am_b[ab, 0], am_b[ab, 1], am_b[ab, 2]
-        dmb0, dmb1, dmb2 = dm_b[db, 0], dm_b[db, 1], dm_b[db, 2]
-        smb0, smb1, smb2 = sm_b[sb, 0], sm_b[sb, 1], sm_b[sb, 2]
+    any_specular = False
+    for l_ in range(n_lights):
+        any_specular = any_specular or lf[l_, 4] != 0
+    last = pri_u.shape[0] - 1  # the back face's outputs, or the front's again when one-sided
+    pu_f, pc_f, su_f, sc_f = pri_u[0], pri_c[0], sec_u[0], sec_c[0]  # views made once: each costs refcounts
+    pu_b, pc_b, su_b, sc_b = pri_u[last], pri_c[last], sec_u[last], sec_c[last]
+    for c_ in _prange((n + CHUNK - 1) // CHUNK):
+        start = np.int64(c_) * CHUNK
+        S = np.empty(_ROWS * _STRIDE)
+        B = np.empty(CHUNK, dtype=np.int64)
+        for j in range(CHUNK):  # the chunk's inputs as rows; the last chunk repeats the last vertex
+            i = min(start + j, n - 1)
+            for k in range(4):
+                S[(_P0 + k) * _STRIDE + j] = pos[i, k]
+            for k in range(3):
+                S[(_O0 + k) * _STRIDE + j] = nrm[i, k]
+            rf, af, df, sf = (0 if em_f.shape[0] == 1 else i), (0 if am_f.shape[0] == 1 else i), \
+                (0 if dm_f.shape[0] == 1 else i), (0 if sm_f.shape[0] == 1 else i)
+            rb, ab, db, sb = (0 if em_b.shape[0] == 1 else i), (0 if am_b.shape[0] == 1 else i), \
+                (0 if dm_b.shape[0] == 1 else i), (0 if sm_b.shape[0] == 1 else i)
+            for k in range(3):
+                S[(_AMF + k) * _STRIDE + j], S[(_DMF + k) * _STRIDE + j] = am_f[af, k], dm_f[df, k]
+                S[(_SMF + k) * _STRIDE + j], S[(_AMB + k) * _STRIDE + j] = sm_f[sf, k], am_b[ab, k]
+                S[(_DMB + k) * _STRIDE + j], S[(_SMB + k) * _STRIDE + j] = dm_b[db, k], sm_b[sb, k]
+                S[(_PF + k) * _STRIDE + j] = em_f[rf, k] + am_f[af, k] * lv[0, k]  # emission + a_cm * a_cs
+                S[(_PB + k) * _STRIDE + j] = em_b[rb, k] + am_b[ab, k] * lv[0, k]
+                S[(_QF + k) * _STRIDE + j] = 0.0
+                S[(_QB + k) * _STRIDE + j] = 0.0
+        _geometry_pass(S, B, mv, ct, normal_mode, normal_flip, normal_scale, local_viewer, any_specular)
 
         for l_ in range(n_lights):
             li = l_ + 1
             wants_half, needs_specular = lf[l_, 3] != 0, lf[l_, 4] != 0
-            if lf[l_, 0] != 0:  # directional
-                t0, t1, t2 = lv[li, 0], lv[li, 1], lv[li, 2]
-                att = 1.0
-            else:
-                q0, q1, q2 = lv[li, 0] - vx, lv[li, 1] - vy, lv[li, 2] - vz
-                t0, t1, t2, at_vertex = _unit(q0, q1, q2)
-                if at_vertex:
-                    bits |= _AT_VERTEX
-                q_squared = q0 * q0 + q1 * q1 + q2 * q2
-                if q_squared > 0.0 and (q_squared < 2.0**-64 or q_squared > 2.0**64):
-                    bits |= _BEYOND
-                att = 1.0
-                if lf[l_, 1] != 0:
-                    d2 = q0 * q0 + q1 * q1 + q2 * q2
-                    denom = lv[li, 3] + lv[li, 4] * np.sqrt(d2) + lv[li, 5] * d2
-                    if np.abs(denom) < 1.0 / GUARANTEED_RANGE:
-                        bits |= _BEYOND
-                    if denom == 0.0:
-                        bits |= _INF_ATT
-                        att = 0.0
-                    else:
-                        att = 1.0 / denom
-            spot = 1.0
-            if lf[l_, 2] != 0:
-                g0, g1, g2 = t0 + lv[li, 6], t1 + lv[li, 7], t2 + lv[li, 8]
-                delta = 0.5 * (g0 * g0 + g1 * g1 + g2 * g2)
-                cos = 1.0 * (1.0 - delta)  # P_iV . s^ = 1 - |VP_i + s^|^2 / 2
-                margin = cos - lv[li, 10]
-                if margin == 0.0:
-                    bits |= _TIE
-                spot = 0.0
-                if margin >= 0.0:  # the power only inside the cone
-                    if lv[li, 9] == 0.0:
-                        spot = 1.0
-                    elif delta < 1.0 and cos > 0.0:
-                        spot = np.exp(lv[li, 9] * (0.0 + np.log1p(-delta)))
-            if wants_half:
-                h0, h1, h2, zero_half = _unit(t0 + ex, t1 + ey, t2 + ez)
-                if zero_half and needs_specular:
-                    bits |= _DEG_HALF
-            else:
-                h0, h1, h2 = ex, ey, ez
-            if needs_specular and eye_at:
-                bits |= _EYE_AT
-            scale = att * spot
+            _light_pass(S, B, lf[l_, 0] != 0, lf[l_, 1] != 0, lf[l_, 2] != 0, wants_half, needs_specular,
+                        lv[li, 0], lv[li, 1], lv[li, 2], lv[li, 3], lv[li, 4], lv[li, 5], lv[li, 6], lv[li, 7],
+                        lv[li, 8], lv[li, 9], lv[li, 10])
+            _face_pass(S, B, _AMF, _DMF, _SMF, _PF, _QF, 1.0, lf[l_, 5] != 0, shininess[0], wants_half, separate,
+                       _BEYOND_FACE_BIT, lv[li, 11], lv[li, 12], lv[li, 13], lv[li, 14], lv[li, 15], lv[li, 16],
+                       lv[li, 17], lv[li, 18], lv[li, 19])
+            if two_faces:
+                _face_pass(S, B, _AMB, _DMB, _SMB, _PB, _QB, -1.0, lf[l_, 6] != 0, shininess[1], wants_half,
+                           separate, _BEYOND_FACE_BIT << 1, lv[li, 11], lv[li, 12], lv[li, 13], lv[li, 14],
+                           lv[li, 15], lv[li, 16], lv[li, 17], lv[li, 18], lv[li, 19])
 
-            for face in range(2 if two_faces else 1):  # lighting._light_face, once per face
-                if face == 0:
-                    sign, spec_black, shin = 1.0, lf[l_, 5] != 0, shininess[0]
-                    am0, am1, am2, dm0, dm1, dm2, sm0, sm1, sm2 = amf0, amf1, amf2, dmf0, dmf1, dmf2, smf0, smf1, smf2
-                else:
-                    sign, spec_black, shin = -1.0, lf[l_, 6] != 0, shininess[1]
-                    am0, am1, am2, dm0, dm1, dm2, sm0, sm1, sm2 = amb0, amb1, amb2, dmb0, dmb1, dmb2, smb0, smb1, smb2
-                sx, sy, sz = sign * nx, sign * ny, sign * nz
-                ndotl = sx * t0 + sy * t1 + sz * t2
-                gate = ndotl > 0.0
-                dfac = ndotl if (ndotl >= 0.0 or ndotl != ndotl) else 0.0  # np.maximum(ndotl, 0.0), NaN kept
-                b0 = am0 * lv[li, 11] + dfac * (dm0 * lv[li, 14])
-                b1 = am1 * lv[li, 12] + dfac * (dm1 * lv[li, 15])
-                b2 = am2 * lv[li, 13] + dfac * (dm2 * lv[li, 16])
-                s0, s1, s2 = 0.0, 0.0, 0.0
-                if (shin > 0.0 and wants_half) or not spec_black:
-                    powered = 0.0
-                    if shin == 0.0:
-                        powered = 1.0  # 0^0 = 1
-                    # skipped where it cannot matter: gated off (n.VP < 0) or scaled by 0, and |n| <= 1
-                    elif length > 1.0 or ndotl == 0.0 or (gate and scale != 0.0) or length != length:
-                        w0, w1, w2 = sign * ux - h0, sign * uy - h1, sign * uz - h2
-                        delta = 0.5 * (w0 * w0 + w1 * w1 + w2 * w2)
-                        cos = length * (1.0 - delta)
-                        if delta < 1.0 and cos > 0.0:
-                            powered = np.exp(shin * (log_length + np.log1p(-delta)))
-                    if np.abs(powered) > GUARANTEED_RANGE:
-                        bits |= _BEYOND_FACE_BIT << face
-                    if not spec_black:
-                        on0 = powered * (sm0 * lv[li, 17])
-                        on1 = powered * (sm1 * lv[li, 18])
-                        on2 = powered * (sm2 * lv[li, 19])
-                        if ndotl == 0.0 and (on0 != 0.0 or on1 != 0.0 or on2 != 0.0):
-                            bits |= _TIE
-                        if gate:
-                            s0, s1, s2 = on0, on1, on2
-                if face == 0:
-                    if separate:
-                        pf0, pf1, pf2 = pf0 + scale * b0, pf1 + scale * b1, pf2 + scale * b2
-                        qf0, qf1, qf2 = qf0 + scale * s0, qf1 + scale * s1, qf2 + scale * s2
-                    else:
-                        pf0, pf1, pf2 = pf0 + scale * (b0 + s0), pf1 + scale * (b1 + s1), pf2 + scale * (b2 + s2)
-                elif separate:
-                    pb0, pb1, pb2 = pb0 + scale * b0, pb1 + scale * b1, pb2 + scale * b2
-                    qb0, qb1, qb2 = qb0 + scale * s0, qb1 + scale * s1, qb2 + scale * s2
-                else:
-                    pb0, pb1, pb2 = pb0 + scale * (b0 + s0), pb1 + scale * (b1 + s1), pb2 + scale * (b2 + s2)
-
-        mask[i] = bits
-        _store(pri_u[0], pri_c[0], sec_u[0], sec_c[0], i, pf0, pf1, pf2, al_f[0 if al_f.shape[0] == 1 else i],
-               qf0, qf1, qf2)
-        if two_faces:
-            _store(pri_u[1], pri_c[1], sec_u[1], sec_c[1], i, pb0, pb1, pb2,
-                   al_b[0 if al_b.shape[0] == 1 else i], qb0, qb1, qb2)
+        for j in range(min(CHUNK, n - start)):
+            i = start + j
+            mask[i] = B[j]
+            _store(pu_f, pc_f, su_f, sc_f, i, S, _PF, _QF, j, al_f[0 if al_f.shape[0] == 1 else i])
+            if two_faces:
+                _store(pu_b, pc_b, su_b, sc_b, i, S, _PB, _QB, j, al_b[0 if al_b.shape[0] == 1 else i])
 
 
 def _twin(fn, name: str):
@@ -270,19 +425,6 @@ def _twin(fn, name: str):
 PARALLEL_FROM = 4096
 _kernel = _jit(parallel=True)(_kernel_py)
 _kernel_serial = _jit()(_twin(_kernel_py, "_kernel_serial"))
-
-
-@_jit(inline="always")
-def _clamp(x):
-    return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)  # np.clip(x, 0, 1), NaN kept
-
-
-@_jit(inline="always")
-def _store(pu, pc, su, sc, i, r0, r1, r2, alpha, q0, q1, q2):
-    pu[i, 0], pu[i, 1], pu[i, 2], pu[i, 3] = r0, r1, r2, alpha
-    pc[i, 0], pc[i, 1], pc[i, 2], pc[i, 3] = _clamp(r0), _clamp(r1), _clamp(r2), _clamp(alpha)
-    su[i, 0], su[i, 1], su[i, 2], su[i, 3] = q0, q1, q2, 1.0
-    sc[i, 0], sc[i, 1], sc[i, 2], sc[i, 3] = _clamp(q0), _clamp(q1), _clamp(q2), 1.0
 
 
 def available() -> bool:
