@@ -141,20 +141,6 @@ def _log_reduced(f, k, c):
 
 
 @_jit(inline="always")
-def _log(x):
-    """log(x) within 1 ulp (fdlibm's e_log.c), branch-free: -inf at 0, NaN below, inf and NaN kept."""
-    subnormal = x < 2.2250738585072014e-308
-    ui = _bits(x * 18014398509481984.0 if subnormal else x)  # times 2^54 into the normal range
-    hu = (ui >> 32) + (0x3ff00000 - 0x3fe6a09e)
-    k = (hu >> 20) - 0x3ff - (54 if subnormal else 0)
-    f = _from_bits((((hu & 0x000fffff) + 0x3fe6a09e) << 32) | (ui & 0xffffffff)) - 1.0  # x / 2^k - 1
-    y = _log_reduced(f, k, 0.0)
-    y = -np.inf if x == 0.0 else y
-    y = np.nan if x < 0.0 else y
-    return x if (x == np.inf or x != x) else y
-
-
-@_jit(inline="always")
 def _log1p(x):
     """log(1 + x) within 1 ulp (fdlibm), branch-free; -inf at -1, NaN below, x itself for |x| < 2^-53."""
     u = 1.0 + x
@@ -253,7 +239,6 @@ def _geometry_pass(S, B, mv, ct, normal_mode, normal_flip, normal_scale, local_v
         S[_NX * _STRIDE + j], S[_NY * _STRIDE + j], S[_NZ * _STRIDE + j] = nx, ny, nz
         S[_UX * _STRIDE + j], S[_UY * _STRIDE + j], S[_UZ * _STRIDE + j] = ux, uy, uz
         S[_LEN * _STRIDE + j] = length
-        S[_LOGLEN * _STRIDE + j] = 0.0 if length == 1.0 else _log(length)
         S[_EX * _STRIDE + j] = ex if local_viewer else 0.0
         S[_EY * _STRIDE + j] = ey if local_viewer else 0.0
         S[_EZ * _STRIDE + j] = ez if local_viewer else 1.0
@@ -349,6 +334,60 @@ def _face_pass(S, B, AM, DM, SM, P, Q, sign, spec_black, shin, wants_half, separ
         B[j] |= bits
 
 
+@_jit()
+def _chunk(start, pos, nrm, mv, ct, normal_mode, normal_flip, normal_scale, local_viewer, lf, lv, em_f, am_f, dm_f,
+           sm_f, al_f, em_b, am_b, dm_b, sm_b, al_b, shininess, two_faces, separate, any_specular,
+           pu_f, pc_f, su_f, sc_f, pu_b, pc_b, su_b, sc_b, mask):
+    """Vertices start to start + CHUNK (fewer at the end): one serial function that both kernels call."""
+    n = pos.shape[0]
+    n_lights = lf.shape[0]
+    S = np.empty(_ROWS * _STRIDE)
+    B = np.empty(CHUNK, dtype=np.int64)
+    for j in range(CHUNK):  # the chunk's inputs as rows; the last chunk repeats the last vertex
+        i = min(start + j, n - 1)
+        for k in range(4):
+            S[(_P0 + k) * _STRIDE + j] = pos[i, k]
+        for k in range(3):
+            S[(_O0 + k) * _STRIDE + j] = nrm[i, k]
+        rf, af, df, sf = (0 if em_f.shape[0] == 1 else i), (0 if am_f.shape[0] == 1 else i), \
+            (0 if dm_f.shape[0] == 1 else i), (0 if sm_f.shape[0] == 1 else i)
+        rb, ab, db, sb = (0 if em_b.shape[0] == 1 else i), (0 if am_b.shape[0] == 1 else i), \
+            (0 if dm_b.shape[0] == 1 else i), (0 if sm_b.shape[0] == 1 else i)
+        for k in range(3):
+            S[(_AMF + k) * _STRIDE + j], S[(_DMF + k) * _STRIDE + j] = am_f[af, k], dm_f[df, k]
+            S[(_SMF + k) * _STRIDE + j], S[(_AMB + k) * _STRIDE + j] = sm_f[sf, k], am_b[ab, k]
+            S[(_DMB + k) * _STRIDE + j], S[(_SMB + k) * _STRIDE + j] = dm_b[db, k], sm_b[sb, k]
+            S[(_PF + k) * _STRIDE + j] = em_f[rf, k] + am_f[af, k] * lv[0, k]  # emission + a_cm * a_cs
+            S[(_PB + k) * _STRIDE + j] = em_b[rb, k] + am_b[ab, k] * lv[0, k]
+            S[(_QF + k) * _STRIDE + j] = 0.0
+            S[(_QB + k) * _STRIDE + j] = 0.0
+    _geometry_pass(S, B, mv, ct, normal_mode, normal_flip, normal_scale, local_viewer, any_specular)
+    for j in range(CHUNK):  # libm's log, as lighting.py's: (n.h)^s = exp(s log|n| + ...) amplifies its last bit s-fold
+        length = S[_LEN * _STRIDE + j]
+        S[_LOGLEN * _STRIDE + j] = 0.0 if length == 1.0 else np.log(length)
+
+    for l_ in range(n_lights):
+        li = l_ + 1
+        wants_half, needs_specular = lf[l_, 3] != 0, lf[l_, 4] != 0
+        _light_pass(S, B, lf[l_, 0] != 0, lf[l_, 1] != 0, lf[l_, 2] != 0, wants_half, needs_specular,
+                    lv[li, 0], lv[li, 1], lv[li, 2], lv[li, 3], lv[li, 4], lv[li, 5], lv[li, 6], lv[li, 7],
+                    lv[li, 8], lv[li, 9], lv[li, 10])
+        _face_pass(S, B, _AMF, _DMF, _SMF, _PF, _QF, 1.0, lf[l_, 5] != 0, shininess[0], wants_half, separate,
+                   _BEYOND_FACE_BIT, lv[li, 11], lv[li, 12], lv[li, 13], lv[li, 14], lv[li, 15], lv[li, 16],
+                   lv[li, 17], lv[li, 18], lv[li, 19])
+        if two_faces:
+            _face_pass(S, B, _AMB, _DMB, _SMB, _PB, _QB, -1.0, lf[l_, 6] != 0, shininess[1], wants_half,
+                       separate, _BEYOND_FACE_BIT << 1, lv[li, 11], lv[li, 12], lv[li, 13], lv[li, 14],
+                       lv[li, 15], lv[li, 16], lv[li, 17], lv[li, 18], lv[li, 19])
+
+    for j in range(min(CHUNK, n - start)):
+        i = start + j
+        mask[i] = B[j]
+        _store(pu_f, pc_f, su_f, sc_f, i, S, _PF, _QF, j, al_f[0 if al_f.shape[0] == 1 else i])
+        if two_faces:
+            _store(pu_b, pc_b, su_b, sc_b, i, S, _PB, _QB, j, al_b[0 if al_b.shape[0] == 1 else i])
+
+
 def _kernel_py(pos, nrm, mv, ct, normal_mode, normal_flip, normal_scale, local_viewer, lf, lv,
             em_f, am_f, dm_f, sm_f, al_f, em_b, am_b, dm_b, sm_b, al_b, shininess, two_faces, separate,
             pri_u, pri_c, sec_u, sec_c, mask):
@@ -368,49 +407,9 @@ def _kernel_py(pos, nrm, mv, ct, normal_mode, normal_flip, normal_scale, local_v
     pu_f, pc_f, su_f, sc_f = pri_u[0], pri_c[0], sec_u[0], sec_c[0]  # views made once: each costs refcounts
     pu_b, pc_b, su_b, sc_b = pri_u[last], pri_c[last], sec_u[last], sec_c[last]
     for c_ in _prange((n + CHUNK - 1) // CHUNK):
-        start = np.int64(c_) * CHUNK
-        S = np.empty(_ROWS * _STRIDE)
-        B = np.empty(CHUNK, dtype=np.int64)
-        for j in range(CHUNK):  # the chunk's inputs as rows; the last chunk repeats the last vertex
-            i = min(start + j, n - 1)
-            for k in range(4):
-                S[(_P0 + k) * _STRIDE + j] = pos[i, k]
-            for k in range(3):
-                S[(_O0 + k) * _STRIDE + j] = nrm[i, k]
-            rf, af, df, sf = (0 if em_f.shape[0] == 1 else i), (0 if am_f.shape[0] == 1 else i), \
-                (0 if dm_f.shape[0] == 1 else i), (0 if sm_f.shape[0] == 1 else i)
-            rb, ab, db, sb = (0 if em_b.shape[0] == 1 else i), (0 if am_b.shape[0] == 1 else i), \
-                (0 if dm_b.shape[0] == 1 else i), (0 if sm_b.shape[0] == 1 else i)
-            for k in range(3):
-                S[(_AMF + k) * _STRIDE + j], S[(_DMF + k) * _STRIDE + j] = am_f[af, k], dm_f[df, k]
-                S[(_SMF + k) * _STRIDE + j], S[(_AMB + k) * _STRIDE + j] = sm_f[sf, k], am_b[ab, k]
-                S[(_DMB + k) * _STRIDE + j], S[(_SMB + k) * _STRIDE + j] = dm_b[db, k], sm_b[sb, k]
-                S[(_PF + k) * _STRIDE + j] = em_f[rf, k] + am_f[af, k] * lv[0, k]  # emission + a_cm * a_cs
-                S[(_PB + k) * _STRIDE + j] = em_b[rb, k] + am_b[ab, k] * lv[0, k]
-                S[(_QF + k) * _STRIDE + j] = 0.0
-                S[(_QB + k) * _STRIDE + j] = 0.0
-        _geometry_pass(S, B, mv, ct, normal_mode, normal_flip, normal_scale, local_viewer, any_specular)
-
-        for l_ in range(n_lights):
-            li = l_ + 1
-            wants_half, needs_specular = lf[l_, 3] != 0, lf[l_, 4] != 0
-            _light_pass(S, B, lf[l_, 0] != 0, lf[l_, 1] != 0, lf[l_, 2] != 0, wants_half, needs_specular,
-                        lv[li, 0], lv[li, 1], lv[li, 2], lv[li, 3], lv[li, 4], lv[li, 5], lv[li, 6], lv[li, 7],
-                        lv[li, 8], lv[li, 9], lv[li, 10])
-            _face_pass(S, B, _AMF, _DMF, _SMF, _PF, _QF, 1.0, lf[l_, 5] != 0, shininess[0], wants_half, separate,
-                       _BEYOND_FACE_BIT, lv[li, 11], lv[li, 12], lv[li, 13], lv[li, 14], lv[li, 15], lv[li, 16],
-                       lv[li, 17], lv[li, 18], lv[li, 19])
-            if two_faces:
-                _face_pass(S, B, _AMB, _DMB, _SMB, _PB, _QB, -1.0, lf[l_, 6] != 0, shininess[1], wants_half,
-                           separate, _BEYOND_FACE_BIT << 1, lv[li, 11], lv[li, 12], lv[li, 13], lv[li, 14],
-                           lv[li, 15], lv[li, 16], lv[li, 17], lv[li, 18], lv[li, 19])
-
-        for j in range(min(CHUNK, n - start)):
-            i = start + j
-            mask[i] = B[j]
-            _store(pu_f, pc_f, su_f, sc_f, i, S, _PF, _QF, j, al_f[0 if al_f.shape[0] == 1 else i])
-            if two_faces:
-                _store(pu_b, pc_b, su_b, sc_b, i, S, _PB, _QB, j, al_b[0 if al_b.shape[0] == 1 else i])
+        _chunk(np.int64(c_) * CHUNK, pos, nrm, mv, ct, normal_mode, normal_flip, normal_scale, local_viewer, lf, lv,
+               em_f, am_f, dm_f, sm_f, al_f, em_b, am_b, dm_b, sm_b, al_b, shininess, two_faces, separate,
+               any_specular, pu_f, pc_f, su_f, sc_f, pu_b, pc_b, su_b, sc_b, mask)
 
 
 def _twin(fn, name: str):

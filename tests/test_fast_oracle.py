@@ -212,3 +212,83 @@ def test_fast_results_are_read_only() -> None:
     assert s.front.terms is None
     with pytest.raises(ValueError):
         s.front.primary[0, 0] = 0.5
+
+
+def _elementwise(fn):
+    """A compiled loop applying one of fast.py's inline math functions to every element."""
+    import numba
+
+    @numba.njit(error_model="numpy")
+    def apply(xs):
+        out = np.empty_like(xs)
+        for j in range(xs.shape[0]):
+            out[j] = fn(xs[j])
+        return out
+    return apply
+
+
+def _worst_ulp(apply, reference, xs: np.ndarray) -> float:
+    """The largest |fn(x) - reference(x)| in ulp of the correctly rounded result (mpmath at 40 digits)."""
+    import mpmath
+
+    got = apply(xs)
+    worst = 0.0
+    with mpmath.workdps(40):
+        for x, y in zip(xs.tolist(), got.tolist(), strict=True):
+            exact = reference(mpf(x))
+            rounded = float(exact)
+            if rounded == 0.0 or math.isinf(rounded):
+                assert y == rounded, (x, y, rounded)
+                continue
+            worst = max(worst, float(abs(mpf(y) - exact)) / math.ulp(abs(rounded)))
+    return worst
+
+
+def _math_inputs(seed: int) -> dict[str, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    delta = np.concatenate([rng.uniform(0.0, 1.0, 3000), 10.0 ** rng.uniform(-300, 0, 3000),
+                            1.0 - 10.0 ** rng.uniform(-16, -0.5, 1000), [2.0**-1074, 2.0**-1022, 2.0**-53, 0.5]])
+    return {
+        # the kernel feeds log1p(-delta), delta = |a - b|^2 / 2 in [0, 1)
+        "log1p": np.concatenate([-delta, rng.uniform(-0.3, 0.42, 2000), 10.0 ** rng.uniform(-300, 300, 2000)]),
+        # and exp(s (log|n| + log1p(-delta))): mostly large negative, past the underflow to 0
+        "exp": np.concatenate([rng.uniform(-760.0, 0.0, 4000), rng.uniform(-1.0, 1.0, 2000),
+                               rng.uniform(0.0, 709.7, 1000), 10.0 ** rng.uniform(-320, -1, 500) * -1,
+                               [-745.13, -745.14, -708.4, -708.3, 709.78, 709.79]]),
+    }
+
+
+@pytest.mark.parametrize("name", ["exp", "log1p"])
+def test_inline_math_is_within_one_ulp(name: str) -> None:
+    """fast.py's exp / log1p (written out so that loops vectorise) against mpmath, over what the kernel
+    feeds them and their edges (0, tiny, subnormal, near -1, under- and overflow)."""
+    import mpmath
+
+    fn, reference = {"exp": (fast._exp, mpmath.exp), "log1p": (fast._log1p, mpmath.log1p)}[name]
+    assert _worst_ulp(_elementwise(fn), reference, _math_inputs(7)[name]) <= 1.0
+
+
+def test_inline_math_special_values() -> None:
+    inf, nan = math.inf, math.nan
+    cases = {
+        fast._exp: [(0.0, 1.0), (-0.0, 1.0), (-inf, 0.0), (inf, inf), (-1e4, 0.0), (1e4, inf), (5e-324, 1.0)],
+        fast._log1p: [(0.0, 0.0), (-1.0, -inf), (-2.0, nan), (inf, inf), (-inf, nan), (5e-324, 5e-324),
+                      (-1e-310, -1e-310)],
+    }
+    for fn, pairs in cases.items():
+        got = _elementwise(fn)(np.array([x for x, _ in pairs] + [nan]))
+        want = np.array([y for _, y in pairs] + [nan])
+        assert np.array_equal(got, want, equal_nan=True), (fn, got, want)
+    assert math.copysign(1.0, _elementwise(fast._log1p)(np.array([-0.0]))[0]) == -1.0
+
+
+def test_the_kernels_loops_vectorise() -> None:
+    """The point of writing exp / log1p out: a loop over them compiles to 4-wide float64 AVX2 code."""
+    import llvmlite.binding as llvm
+    import numba
+
+    if "avx2" not in llvm.get_host_cpu_features().flatten():
+        pytest.skip("this CPU has no AVX2: the 4-lane claim cannot be checked here")
+    apply = _elementwise(numba.njit(inline="always")(lambda x: fast._exp(x * (0.5 + fast._log1p(-x)))))
+    apply(np.zeros(8))
+    assert "<4 x double>" in apply.inspect_llvm(apply.signatures[0])
