@@ -1,20 +1,27 @@
-"""The oracle's fast path: the same float64 equation as lighting.py, one compiled pass per vertex over all lights.
+"""The oracle's fast path: the same float64 equation as lighting.py, compiled, vectorised over vertices.
 
 lighting.py evaluates the equation one light at a time over whole arrays, through tracked.py, keeping every
 term: general, but each of its ~60 operations per vertex-light is a numpy call writing an (N,) temporary.
-Here a numba kernel (one loop iteration per vertex, every intermediate in registers; ``parallel=True`` from
-PARALLEL_FROM vertices, a serial twin below) does the same operations in the same order, with the same
-stable formulas:
+Here a numba kernel takes CHUNK vertices at a time (``parallel=True`` over chunks from PARALLEL_FROM
+vertices, a serial twin below; both call the same ``_chunk``), holds them structure-of-arrays in one
+scratch vector that stays in cache, and per light runs a few branch-free loops over the chunk (selects, not
+branches; the undefined-result kinds as integer bit masks) that LLVM vectorises: 4 float64 lanes with AVX2
+(tests/test_fast_oracle.py checks a loop over the math below compiles to ``<4 x double>``). It does the same
+operations in the same order as lighting.py, with the same stable formulas:
 
 * ``(n.h)^s`` and the spot factor as ``exp(s * (log|n| + log1p(-|a - b|^2 / 2)))``;
 * ``cos(cutoff)`` as ``sin(90 - cutoff)`` (computed once per light, in Python, exactly as lighting.py does);
 * normals by the cofactor matrix, |n| = 1 exactly under GL_NORMALIZE, unit vectors as ``v / |v|`` per
   component (three divisions, not a multiplication by ``1 / |v|``, which rounds differently).
 
-So results agree with lighting.py to the last bit except where numba's libm exp / log1p / log and numpy's
-differ (an ulp or two; tests/test_fast_oracle.py checks both the agreement and the mpmath reference).
-It skips what cannot change a result: the spot power outside the cone, and the specular power where the
-term is gated off (``n.VP < 0``) or scaled by 0, and ``|n| <= 1`` (so the power cannot leave GL's range).
+libm's scalar exp and log1p would stop the vectorisation (numba >= 0.62 has no SVML: llvmlite's LLVM lacks
+Intel's patch, so installing icc-rt changes nothing), so ``_exp`` and ``_log1p`` are fdlibm's (as musl has
+them) written out branch-free: within 1 ulp of the exact value, checked against mpmath in the tests. They are
+not libm's to the last bit, so results agree with lighting.py within 4 ulp of max(|value|, 1), no longer
+bit for bit. log|n| (once per vertex) stays libm's, as lighting.py's: ``s log|n|`` multiplies its last bit by
+up to 128, which for |n| > 1 would show as hundreds of ulp in the (then huge) unclamped colour.
+Where a power cannot change a result (the spot power outside the cone; the specular power where the term is
+gated off, ``n.VP < 0``, or scaled by 0, and ``|n| <= 1``) every lane still computes it, and 0 is used.
 
 What it does not do, it declines (``shade_fast`` returns None and ``shade`` takes the general path): an
 error model, the per-term breakdown, float32, the Phong form, unlit scenes, numba missing, and scenes where
