@@ -1,8 +1,8 @@
 """The oracle's compiled fast path (oracle/fast.py) against the general path and the mpmath reference.
 
 ``shade(scene, terms=False)`` takes the fast path for float64 GL-form scenes without an error model. It must
-give the general path's colours to within a few ulp (the same operations in the same order; only libm's
-exp / log1p / log may differ), the same undefined masks and flags, and hand every case it does not cover
+give the general path's colours to within a few ulp (the same operations in the same order; only exp and
+log1p differ: fast.py's written-out fdlibm ones, within 1 ulp, against libm's), the same undefined masks and flags, and hand every case it does not cover
 (an exact discontinuity, an error model, float32, Phong, numba missing) to the general path.
 """
 
@@ -24,7 +24,7 @@ from oracle.lighting import FACES, Shading, shade
 from oracle.reference import reference_shade
 from oracle.scene import ColorMaterial, Light, LightModel, Material, Materials, Scene, float32_scene
 
-AGREE_ULP = 4  # fast vs general, in ulp of max(|value|, 1): libm's last bits, nothing else
+AGREE_ULP = 4  # fast vs general, in ulp of max(|value|, 1): exp / log1p's last bits, nothing else
 OUTPUTS = ("primary", "secondary", "primary_unclamped", "secondary_unclamped", "primary_error",
            "secondary_error", "primary_lo", "primary_hi", "secondary_lo", "secondary_hi")
 FAST_SETTINGS = settings(max_examples=20, deadline=None, database=None,
