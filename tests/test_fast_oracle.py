@@ -2,7 +2,8 @@
 
 ``shade(scene, terms=False)`` takes the fast path for float64 GL-form scenes without an error model. It must
 give the general path's colours to within a few ulp (the same operations in the same order; only exp and
-log1p differ: fast.py's written-out fdlibm ones, within 1 ulp, against libm's), the same undefined masks and flags, and hand every case it does not cover
+log1p differ: fast.py's written-out fdlibm ones, within 1 ulp, against libm's), the same undefined masks and
+flags, and hand every case it does not cover
 (an exact discontinuity, an error model, float32, Phong, numba missing) to the general path.
 """
 
