@@ -321,9 +321,9 @@ def _check_array(path: str, arr: np.ndarray, widths: str, n: int | None, out: li
         return
     if n is not None and arr.shape[0] != n:
         out.append(Problem(path, f"{arr.shape[0]} rows", f"must have one row per vertex ({n})"))
-    bad = np.argwhere(~np.isfinite(arr))
-    if bad.size:
-        i, j = bad[0]
+    finite = np.isfinite(arr)
+    if not finite.all():  # argwhere only on failure: on 10^6 vertices it costs more than the check
+        i, j = np.argwhere(~finite)[0]
         out.append(Problem(f"{path}[{i}][{j}]", float(arr[i, j]), "must be a finite number"))
 
 
