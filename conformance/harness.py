@@ -24,6 +24,7 @@ from conformance.judge import (
     judge_image,
     judge_vertices,
     oracle_shading,
+    pixel_ratio,
     verdict_of_probe_status,
 )
 from oracle.scene import Scene, scene_to_json
@@ -124,9 +125,7 @@ class Session:
         folder.mkdir(exist_ok=True)
         self._image_count += 1
         stem = f"{self.recorder.path.stem}-{self._image_count}"
-        ratio = np.abs(np.asarray(observed) - judgement.expected_image) / np.where(
-            judgement.tolerance_image > 0, judgement.tolerance_image, 1.0)
-        ratio = np.where(judgement.judged_mask[..., None], ratio, 0.0).max(axis=-1)
+        ratio = pixel_ratio(observed, judgement.expected_image, judgement.tolerance_image, judgement.judged_mask)
         pictures = {
             "expected": _to_8bit(judgement.expected_image),
             "observed": _to_8bit(observed),

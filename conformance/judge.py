@@ -298,14 +298,23 @@ def judge_image(scene: Scene, result: Any, shading: Shading | None = None) -> Pi
                               detail=result.detail or "")
     observed = np.asarray(result.image, dtype=np.float64)
     height, width = observed.shape[:2]
-    exp, lim, mask = expected_image(scene, width, height, shading)
+    return judge_pixels(observed, *expected_image(scene, width, height, shading))
+
+
+def pixel_ratio(observed: np.ndarray, exp: np.ndarray, lim: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """(H, W): the largest |observed - expected| / L over the channels on judged pixels, 0 elsewhere."""
+    diff = np.abs(np.asarray(observed) - exp)
+    return np.where(mask[..., None], diff / np.where(lim > 0, lim, 1.0), 0.0).max(axis=-1)
+
+
+def judge_pixels(observed: np.ndarray, exp: np.ndarray, lim: np.ndarray, mask: np.ndarray) -> PixelJudgement:
+    """PIXEL_RULE's two limits on the judged pixels (``mask``) of an image, given its expected colour and L."""
     judged = int(mask.sum())
     if judged == 0:
         return PixelJudgement(Status.UNSUPPORTED, "image", rule=PIXEL_RULE,
                               detail="no interior pixel to judge: every triangle too small, overlapping or flagged",
                               judged_mask=mask)
-    diff = np.abs(observed - exp)
-    ratio = np.where(mask[..., None], diff / np.where(lim > 0, lim, 1.0), 0.0).max(axis=-1)
+    ratio = pixel_ratio(observed, exp, lim, mask)
     over_hard = int((ratio > 2.0).sum())
     over_soft = int((ratio > 1.0).sum())
     allowed_soft = max(1, int(PIXEL_COUNT_FRACTION * judged))
