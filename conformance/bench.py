@@ -42,19 +42,19 @@ def benchmark_scene(n_lights: int, n_vertices: int, seed: int = 0) -> Scene:
                  vertices=Vertices(position, normal))
 
 
-def _median_seconds(fn: Callable[[], object], repeat: int) -> tuple[float, float, float]:
+def timed_runs(fn: Callable[[], object], repeat: int) -> list[float]:
+    """Seconds of each of ``repeat`` calls of ``fn``."""
     times = []
     for _ in range(repeat):
         start = time.perf_counter()
         fn()
         times.append(time.perf_counter() - start)
+    return times
+
+
+def _median_seconds(fn: Callable[[], object], repeat: int) -> tuple[float, float, float]:
+    times = timed_runs(fn, repeat)
     return statistics.median(times), min(times), max(times)
-
-
-def _timed(fn: Callable[[], object]) -> float:
-    start = time.perf_counter()
-    fn()
-    return time.perf_counter() - start
 
 
 def _spread(values: list[float]) -> dict[str, float]:
@@ -99,9 +99,9 @@ def compare_rounds(n_lights: int, n_vertices: int, repeat: int, against: str | N
             if timer is not None:
                 r["gl_lit_s"], r["gl_unlit_s"] = timer.pair()
             if fast_ok:
-                r["fast_s"] = _timed(lambda: shade(scene, terms=False))
+                r["fast_s"] = timed_runs(lambda: shade(scene, terms=False), 1)[0]
             if general:
-                r["general_s"] = _timed(lambda: shade(scene))
+                r["general_s"] = timed_runs(lambda: shade(scene), 1)[0]
             rounds.append(r)
     finally:
         if timer is not None:

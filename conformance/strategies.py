@@ -46,6 +46,7 @@ from oracle.scene import (
 )
 
 __all__ = [
+    "DOMAINS",
     "REGIONS",
     "attenuation_extremes_scenes",
     "colors",
@@ -554,3 +555,5 @@ REGIONS: dict[str, Callable[[], st.SearchStrategy[Scene]]] = {
     "tiny_normals": tiny_normal_scenes,
     "highlight_centre": highlight_centre_scenes,
 }
+# the whole domain and each hard region, by name: what the accuracy tests and ``litmus bench`` sweep over
+DOMAINS: dict[str, Callable[[], st.SearchStrategy[Scene]]] = {"whole_domain": scenes, **REGIONS}

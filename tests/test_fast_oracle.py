@@ -69,9 +69,9 @@ def test_numba_is_there() -> None:
     assert fast.available(), "numba is not importable (or LITMUS_ORACLE_FAST=0): the fast path is off"
 
 
-@pytest.mark.parametrize("region", ["whole_domain", *S.REGIONS])
+@pytest.mark.parametrize("region", S.DOMAINS)
 def test_fast_path_agrees_with_the_general_path(region: str) -> None:
-    strategy = S.scenes() if region == "whole_domain" else S.REGIONS[region]()
+    strategy = S.DOMAINS[region]()
     used: list[bool] = []
 
     @FAST_SETTINGS

@@ -67,12 +67,9 @@ def _check_honest(scene: Scene, results: list[Measurement], specular: str = "bli
     assert m.ok.all(), _describe(m, scene)
 
 
-REGION_NAMES = ["whole_domain", *S.REGIONS]
-
-
-@pytest.mark.parametrize("region", REGION_NAMES)
+@pytest.mark.parametrize("region", S.DOMAINS)
 def test_error_within_4_ulp_or_the_oracles_own_bound(region: str) -> None:
-    strategy = S.scenes() if region == "whole_domain" else S.REGIONS[region]()
+    strategy = S.DOMAINS[region]()
     results: list[Measurement] = []
 
     @REGION_SETTINGS

@@ -35,7 +35,7 @@ __all__ = ["INPUT_REGIONS", "AccuracyInputs", "accuracy_inputs", "draw_scenes", 
 
 FLOAT32_TO_64_ULP = 2.0**29
 
-INPUT_REGIONS: dict[str, Callable[[], st.SearchStrategy[Scene]]] = {"whole_domain": S.scenes, **S.REGIONS}
+INPUT_REGIONS = S.DOMAINS
 
 
 def draw_scenes(strategy: st.SearchStrategy[Scene], count: int, seed_value: int) -> list[Scene]:
@@ -132,15 +132,16 @@ def error_summary(per_region: dict[str, dict[str, Any]]) -> dict[str, Any]:
         return {"max_abs": mx, "p99_abs": p99, "max_ulp32": umx, "p99_ulp32": up99, "channels": int(abs_.size),
                 "vertices": vertices, "missing_vertices": missing}
 
-    regions = {name: row(b["abs"], b["ulp"], b["missing"], b["vertices"]) for name, b in per_region.items()}
-    everything = row(np.concatenate([b["abs"] for b in per_region.values()]) if per_region else np.zeros(0),
-                     np.concatenate([b["ulp"] for b in per_region.values()]) if per_region else np.zeros(0),
-                     sum(b["missing"] for b in per_region.values()), sum(b["vertices"] for b in per_region.values()))
+    def merged(buckets: list[dict[str, Any]]) -> dict[str, Any]:
+        def joined(key: str) -> np.ndarray:
+            return np.concatenate([b[key] for b in buckets]) if buckets else np.zeros(0)
+
+        return row(joined("abs"), joined("ulp"), sum(b["missing"] for b in buckets),
+                   sum(b["vertices"] for b in buckets))
+
+    regions = {name: merged([b]) for name, b in per_region.items()}
     hard = [b for name, b in per_region.items() if name != "whole_domain"]
-    hard_row = row(np.concatenate([b["abs"] for b in hard]) if hard else np.zeros(0),
-                   np.concatenate([b["ulp"] for b in hard]) if hard else np.zeros(0),
-                   sum(b["missing"] for b in hard), sum(b["vertices"] for b in hard))
-    return {"all": everything, "hard_regions": hard_row, "regions": regions}
+    return {"all": merged(list(per_region.values())), "hard_regions": merged(hard), "regions": regions}
 
 
 def finite_or_none(x: float | None) -> float | None:

@@ -11,24 +11,15 @@ from __future__ import annotations
 
 import statistics
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 from conformance.backends.bench import small_scene
-from conformance.bench import benchmark_scene
+from conformance.bench import benchmark_scene, timed_runs
 from conformance.benchmark.methods import GLMethod, ModelMethod
 from oracle.scene import Scene
 
 __all__ = ["measure_gl", "measure_model", "timed_runs"]
-
-
-def timed_runs(fn: Callable[[], Any], repeat: int) -> list[float]:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return times
 
 
 def _rates(work: float, times: Sequence[float]) -> dict[str, float]:
