@@ -20,16 +20,15 @@ import numpy as np
 from conformance.judge import (
     Judgement,
     PixelJudgement,
-    Status,
     judge_image,
     judge_vertices,
     oracle_shading,
     pixel_ratio,
     verdict_of_probe_status,
 )
+from conformance.vocabulary import VERTEX_PROBES, Status
 from oracle.scene import Scene, scene_to_json
 
-VERTEX_PROBES = ("feedback", "point")
 CRASHES_BEFORE_GIVING_UP = 3
 MAX_FAILURE_RECORDS_PER_TEST = 12
 
@@ -47,7 +46,7 @@ class Recorder:
 
     def write(self, record: dict[str, Any]) -> None:
         if self._file is not None:
-            self._file.write(json.dumps(record, default=_jsonable) + "\n")
+            self._file.write(json.dumps(record, default=_json_default) + "\n")
             self._file.flush()
 
     def close(self) -> None:
@@ -55,7 +54,8 @@ class Recorder:
             self._file.close()
 
 
-def _jsonable(value: Any) -> Any:
+def _json_default(value: Any) -> Any:
+    """json.dumps's fallback for what results hold besides plain data: arrays, numpy scalars, verdicts."""
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, (np.floating, np.integer)):
@@ -100,7 +100,7 @@ class Session:
         return self._open_error
 
     def run_probe(self, probe: str, scene: Scene, **opts: Any):  # -> ProbeResult
-        from conformance.backends.base import ProbeResult
+        from conformance.backends.base import ProbeResult, run_probe
 
         if self.open_error:
             return ProbeResult(status="error", probe=probe, detail=f"backend {self.backend_name!r} did not start: "
@@ -108,9 +108,7 @@ class Session:
         if self.crashes.get(probe, 0) >= CRASHES_BEFORE_GIVING_UP:
             return ProbeResult(status="crash", probe=probe, detail=f"not run: the {probe} probe crashed or hung "
                                f"the backend {self.crashes[probe]} times in this session")
-        method = {"feedback": self.backend.feedback, "point": self.backend.point_probe,
-                  "image": self.backend.image}[probe]
-        result = method([scene], **opts)[0]
+        result = run_probe(self.backend, probe, [scene], **opts)[0]
         if result.status in ("crash", "timeout"):
             self.crashes[probe] = self.crashes.get(probe, 0) + 1
         return result

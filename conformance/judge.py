@@ -11,23 +11,21 @@ sums). An observed value passes when ``|observed - expected| <= tol`` in every c
 flags (spot-cone edge, specular gate at n.VP = 0, undefined maths) or whose polygon is nearly edge-on (front
 or back colour) is *ambiguous* when the observed value lies inside ``[lo - tol, hi + tol]``, the envelope of
 every side of its discontinuities: reported, never a failure.
-
-Statuses are ordered like piglit's, so a regression between two runs is ``old < new``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import IntEnum
 from typing import Any
 
 import numpy as np
 
+from conformance.vocabulary import TOLERANCE_FLOOR as FLOOR
+from conformance.vocabulary import Status
 from oracle.bounds import GL_SPEC
 from oracle.lighting import FaceShading, Shading, shade
 from oracle.scene import Scene
 
-FLOOR = 1e-5
 MAX_MISMATCHES_KEPT = 16
 TOLERANCE_RULE = (
     "per channel: |observed - expected| <= 1e-5 + B, B = the oracle's error bound for this scene and vertex "
@@ -36,24 +34,6 @@ TOLERANCE_RULE = (
     "some channel admits every colour and is not judged (ambiguous, ill-conditioned)"
 )
 FACING_EPSILON = 1e-3  # window-space area (pixels^2) below which a polygon's facing is ambiguous
-
-
-class Status(IntEnum):
-    PASS = 0
-    AMBIGUOUS = 1
-    UNSUPPORTED = 2
-    FAIL = 3
-    GL_ERROR = 4
-    TIMEOUT = 5
-    CRASH = 6
-
-    @property
-    def label(self) -> str:
-        return self.name.lower().replace("_", "-")
-
-    @classmethod
-    def from_label(cls, label: str) -> Status:
-        return cls[label.upper().replace("-", "_")]
 
 
 _RESULT_STATUS = {"ok": Status.PASS, "crash": Status.CRASH, "timeout": Status.TIMEOUT, "gl-error": Status.GL_ERROR,

@@ -15,37 +15,12 @@ from typing import Any
 
 import pytest
 
-FEATURES: dict[str, str] = {
-    "emission": "material emission e_cm",
-    "ambient_scene": "global ambient a_cm * a_cs (GL_LIGHT_MODEL_AMBIENT)",
-    "ambient_light": "per-light ambient a_cm * a_cli",
-    "diffuse": "diffuse (n.VP) d_cm * d_cli",
-    "specular_exponent": "specular with GL's half vector, shininess 0..128, infinite viewer",
-    "specular_local_eye_half_angle": "specular with a local viewer (h = VP + VPe)",
-    "attenuation_position": "constant, linear and quadratic attenuation of positional lights",
-    "spot_exponent_direction": "spot exponent and direction, positional and directional spotlights",
-    "spot_cutoff": "spot cutoff 0..90 and 180, the cone edge",
-    "directional_positional": "directional (w = 0) against positional lights",
-    "many_lights": "all GL_MAX_LIGHTS lights at once, any subset enabled",
-    "light_transform": "light position and spot direction under the modelview current at glLight time",
-    "two_sided": "two-sided lighting: back material, -n, back-facing polygons, points always front",
-    "color_material": "glColorMaterial, every face and mode",
-    "rescale_normal": "GL_NORMALIZE, GL_RESCALE_NORMAL and unnormalised normals",
-    "separate_specular": "GL_SEPARATE_SPECULAR_COLOR",
-    "alpha_clamp": "alpha from d_cm and clamping to [0, 1]",
-    "vertex_w": "vertices with w != 1",
-    "shading_interpolation": "flat (provoking vertex) and smooth (Gouraud) shading at pixel level",
-    "state_queries": "glGetLightfv in eye coordinates, glGetMaterialfv, defaults of every parameter",
-    "gl_errors": "GL_INVALID_VALUE / GL_INVALID_ENUM, and erroneous calls leave state unchanged",
-    "hard_regions": "where methods fail: grazing light, cone edge, exponents 0 and 128, h near 0, light at the "
-                    "vertex, extreme attenuation, tiny normals, the highlight centre",
-}
-PROBES = ("feedback", "point", "image")
+from conformance.vocabulary import DEFAULT_BACKEND, FEATURES, PROBES
+
 # Seconds hypothesis may spend shrinking one failure, per profile. Each new lighting state costs a GL
 # implementation a shader compile (llvmpipe: tens of milliseconds), so hypothesis's own 300 s would let two
 # failing features take most of a CI run; the scene found by then is already short.
 SHRINK_SECONDS = {"dev": 30, "ci": 30, "thorough": 300, "calibrate": 60}
-DEFAULT_BACKEND = "osmesa-llvmpipe"
 
 
 def _register_profiles() -> None:

@@ -298,7 +298,7 @@ def test_point_matrices_send_every_vertex_to_its_own_pixel_centre(n: int, m: lis
 
 
 def test_cli_lists_backends_and_probes(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
-    from conformance.cli import main
+    from conformance.commands import main
 
     assert main(["backends", "--json"]) == 0
     listed = {b["name"]: b for b in json.loads(capsys.readouterr().out)}

@@ -8,8 +8,8 @@ import statistics
 
 import pytest
 
-from conformance.bench_gl import GLLightingTimer
-from conformance.cli import main
+from conformance.commands import main
+from conformance.measure.gl_lighting_timer import GLLightingTimer
 
 
 def test_bench_oracle_against_llvmpipe(capsys: pytest.CaptureFixture[str]) -> None:

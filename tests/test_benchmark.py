@@ -9,10 +9,10 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from conformance.benchmark.charts import pareto_front
-from conformance.benchmark.sweeps import SWEEPS, run_sweep, sweep_summary
-from conformance.benchmark.verdict_stability import nudge_scene
-from conformance.cli import main
+from conformance.commands import main
+from conformance.measure.charts import pareto_front
+from conformance.measure.sweeps import SWEEPS, run_sweep, sweep_summary
+from conformance.measure.verdict_stability import nudge_scene
 from oracle.scene import Light, Material, Materials, Scene, Vertices
 
 

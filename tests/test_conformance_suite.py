@@ -14,7 +14,7 @@ import pytest
 from conformance.backends import open_backend
 from conformance.expectations import load_expectations
 from conformance.judge import Status, judge_vertices, oracle_shading
-from conformance.plugin import FEATURES
+from conformance.vocabulary import FEATURES
 from oracle.scene import scene_from_json
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 def litmus_run(tmp_path: Path, *args: str) -> tuple[int, dict, str]:
     report = tmp_path / "report"
-    proc = subprocess.run([sys.executable, "-m", "conformance.cli", "run", "--profile", "ci", "--report",
+    proc = subprocess.run([sys.executable, "-m", "conformance.commands", "run", "--profile", "ci", "--report",
                            str(report), *args], cwd=ROOT, capture_output=True, text=True, timeout=900)
     results = json.loads((report / "results.json").read_text())
     return proc.returncode, results, proc.stdout + proc.stderr
@@ -109,12 +109,12 @@ def test_report_rebuilds_from_a_killed_runs_results(tmp_path: Path) -> None:
     (report / "index.html").unlink()
     with (report / "results.jsonl").open("a") as f:
         f.write('{"type": "case", "feature": "diff')  # the line a killed run was writing
-    proc = subprocess.run([sys.executable, "-m", "conformance.cli", "report", str(report)], cwd=ROOT,
+    proc = subprocess.run([sys.executable, "-m", "conformance.commands", "report", str(report)], cwd=ROOT,
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     html = (report / "index.html").read_text()
     fails = sum(c["status"] == "fail" for c in results["cases"])
     assert fails and f"{fails} fail" in html and 'id="spot_exponent_direction"' in html
-    empty = subprocess.run([sys.executable, "-m", "conformance.cli", "report", str(tmp_path)], cwd=ROOT,
+    empty = subprocess.run([sys.executable, "-m", "conformance.commands", "report", str(tmp_path)], cwd=ROOT,
                            capture_output=True, text=True, timeout=300)
     assert empty.returncode == 2 and "no results*.jsonl" in empty.stderr

@@ -17,9 +17,9 @@ from hypothesis import HealthCheck, given, settings
 from mpmath import mpf
 
 from conformance import strategies as S
-from conformance.bench import benchmark_scene
+from conformance.measure.oracle_accuracy import TARGET_ULP, ulp
+from conformance.measure.oracle_speed import benchmark_scene
 from oracle import fast
-from oracle.accuracy import TARGET_ULP, ulp
 from oracle.bounds import FLOAT64, GL_SPEC
 from oracle.lighting import FACES, Shading, shade
 from oracle.reference import reference_shade

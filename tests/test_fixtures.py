@@ -125,7 +125,7 @@ def test_index_lists_every_fixture_with_versions_and_the_set_stays_small() -> No
     total = sum(f["bytes"] for e in index["fixtures"] for f in e["files"].values())
     assert total < 5_000_000
     features = {e["feature"] for e in index["fixtures"]}
-    from conformance.plugin import FEATURES
+    from conformance.vocabulary import FEATURES
 
     assert set(FEATURES) - features == {"state_queries", "gl_errors"}  # every colour feature has fixtures
     assert {"lecture/" + n for n in ("unlit_disk", "lit_sphere", "shiny_sphere", "emissive_sphere", "moving_light")} \
@@ -273,7 +273,7 @@ def test_a_bad_fixture_is_a_clear_error_and_the_rest_is_checked(tmp_path: Path, 
 
 
 def test_generate_refuses_a_changed_set_without_regen_and_verify_writes_obtained_files(tmp_path: Path) -> None:
-    from conformance.cli import main
+    from conformance.commands import main
 
     fx = _small_set(tmp_path)
     args = [a for i in SMALL for a in ("--only", i)]

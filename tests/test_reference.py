@@ -1,6 +1,7 @@
 """The float64 oracle judged by the mpmath reference (oracle/reference.py), over the domain and its hard regions.
 
-Error is measured in ulp on the unclamped and the clamped colours (oracle.accuracy), with vertices that
+Error is measured in ulp on the unclamped and the clamped colours (conformance.measure.oracle_accuracy), with
+vertices that
 either side flags excluded. Two claims are checked:
 
 * everywhere: |oracle - ref| <= max(4 ulp, the oracle's own FLOAT64 bound) per channel: a bound that the
@@ -10,7 +11,7 @@ either side flags excluded. Two claims are checked:
 
 Run with ``-s`` to see one statistics line per region (cases, vertices, max and p99 ulp, fraction within
 4 ulp, max err/bound). Here ``target()`` steers hypothesis toward the worst cases, so these percentiles
-describe the worst neighbourhood, not the domain; ``benchmarks/oracle_accuracy.py`` prints the unbiased
+describe the worst neighbourhood, not the domain; ``litmus bench oracle-accuracy`` prints the unbiased
 table from seeded, untargeted runs.
 """
 
@@ -26,7 +27,7 @@ from hypothesis import HealthCheck, given, settings, target
 from mpmath import mp, mpf
 
 from conformance import strategies as S
-from oracle.accuracy import TARGET_ULP, Measurement, measure, ulp
+from conformance.measure.oracle_accuracy import TARGET_ULP, Measurement, measure, ulp
 from oracle.bounds import FLOAT64
 from oracle.lighting import shade
 from oracle.reference import reference_shade, reference_throughput

@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from conformance.judge import Status
+from conformance.vocabulary import Status
 from tests.browser import Element, dump_dom, parse, screenshot
 from tests.report_backends import CRASH_MESSAGE
 
@@ -37,8 +37,8 @@ MESA_FEATURES = "specular_exponent,shading_interpolation,spot_cutoff"
 
 
 def litmus(*args: str | Path, timeout: int = 300) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "conformance.cli", *map(str, args)], cwd=ROOT, capture_output=True,
-                          text=True, timeout=timeout)
+    return subprocess.run([sys.executable, "-m", "conformance.commands", *map(str, args)], cwd=ROOT,
+                          capture_output=True, text=True, timeout=timeout)
 
 
 @pytest.fixture(scope="module")
@@ -315,7 +315,7 @@ def test_bad_inputs_exit_2_naming_the_file(tmp_path: Path, runs: dict[str, Path]
 def test_a_killed_run_leaves_a_readable_report_and_litmus_report_completes_it(tmp_path: Path) -> None:
     report = tmp_path / "killed"
     features = "emission,ambient_scene,ambient_light,diffuse,specular_exponent,shading_interpolation,spot_cutoff"
-    proc = subprocess.Popen([sys.executable, "-m", "conformance.cli", "run", "--backend", BROKEN, "--features",
+    proc = subprocess.Popen([sys.executable, "-m", "conformance.commands", "run", "--backend", BROKEN, "--features",
                              features, "--report", str(report), *QUICK], cwd=ROOT, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)
     try:

@@ -8,11 +8,12 @@ from __future__ import annotations
 
 from typing import Any
 
-from conformance.backends.base import Backend, BackendUnavailable, ProbeResult
-from conformance.backends.registry import BUILTINS, DEFAULT_BACKEND, all_specs, resolve
+from conformance.backends.base import Backend, BackendUnavailable, ProbeResult, run_probe
+from conformance.backends.registry import BUILTINS, all_specs, resolve
+from conformance.vocabulary import DEFAULT_BACKEND
 
 __all__ = ["BUILTINS", "DEFAULT_BACKEND", "Backend", "BackendUnavailable", "ProbeResult", "list_backends",
-           "open_backend"]
+           "open_backend", "run_probe"]
 
 
 def open_backend(name_or_spec: str = DEFAULT_BACKEND, *, timeout_s: float = 60.0,

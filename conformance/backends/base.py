@@ -8,10 +8,9 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from conformance.vocabulary import PROBE_STATUSES, PROBES
 from oracle.scene import Scene
 
-STATUSES = ("ok", "crash", "timeout", "gl-error", "unsupported", "error")
-PROBES = ("feedback", "point", "image")
 ARRAY_FIELDS = ("colors", "window", "vertex_index", "polygon", "image", "image_float")
 
 
@@ -43,8 +42,8 @@ class ProbeResult:
     elapsed_s: float = 0.0  # time the backend spent on this scene (inside the worker)
 
     def __post_init__(self) -> None:
-        if self.status not in STATUSES:
-            raise ValueError(f"status = {self.status!r}: must be one of {STATUSES}")
+        if self.status not in PROBE_STATUSES:
+            raise ValueError(f"status = {self.status!r}: must be one of {PROBE_STATUSES}")
         if self.probe not in PROBES:
             raise ValueError(f"probe = {self.probe!r}: must be one of {PROBES}")
 
@@ -70,6 +69,20 @@ class Backend(Protocol):
     def image(self, scenes: Sequence[Scene], size: tuple[int, int] | None = None) -> list[ProbeResult]: ...
 
     def close(self) -> None: ...
+
+
+PROBE_METHODS = {"feedback": "feedback", "point": "point_probe", "image": "image"}
+"""Probe name -> the Backend method that runs it."""
+
+
+def run_probe(backend: Backend, probe: str, scenes: Sequence[Scene], **opts: Any) -> list[ProbeResult]:
+    """Run one probe on scenes through ``backend``: one ProbeResult per scene, in order.
+
+    ``opts`` go to the method: ``size=(W, H)`` for the image probe, the feedback probe's own options.
+    """
+    if probe not in PROBE_METHODS:
+        raise ValueError(f"probe = {probe!r}: must be one of {PROBES}")
+    return getattr(backend, PROBE_METHODS[probe])(list(scenes), **opts)
 
 
 class BackendUnavailable(RuntimeError):

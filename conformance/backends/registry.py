@@ -7,7 +7,6 @@ from dataclasses import dataclass, field
 from importlib.metadata import entry_points
 
 ENTRY_POINT_GROUP = "litmus.backends"
-DEFAULT_BACKEND = "osmesa-llvmpipe"
 _MESA_EGL_VENDOR = "/usr/share/glvnd/egl_vendor.d/50_mesa.json"
 
 

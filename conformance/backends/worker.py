@@ -27,7 +27,7 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-from conformance.backends.base import BackendUnavailable, ProbeResult
+from conformance.backends.base import PROBE_METHODS, BackendUnavailable, ProbeResult, run_probe
 from conformance.backends.registry import BackendSpec
 from conformance.backends.wire import (
     WireError,
@@ -41,7 +41,6 @@ from conformance.backends.wire import (
 )
 from oracle.scene import Scene
 
-METHODS = {"feedback": "feedback", "point": "point_probe", "image": "image"}
 STDERR_TAIL = 2000
 
 
@@ -288,18 +287,16 @@ def _serve(backend: Any, fd_in: int, fd_out: int) -> None:
             write_message(fd_out, {"type": "describe", "info": backend.describe()})
             continue
         probe = head.get("probe")
-        method = getattr(backend, METHODS.get(probe, ""), None)
         opts = head.get("opts") or {}
         if opts.get("size") is not None:
             opts["size"] = tuple(opts["size"])
         for k, scene_head in enumerate(head.get("scenes", [])):
             try:
                 scene = decode_scene(scene_head, arrays, f"s{k}.")
-                if method is None:
-                    result = ProbeResult("unsupported", probe if probe in METHODS else "feedback",
-                                         detail=f"unknown probe {probe!r}")
+                if probe not in PROBE_METHODS:
+                    result = ProbeResult("unsupported", "feedback", detail=f"unknown probe {probe!r}")
                 else:
-                    result = method([scene], **opts)[0]
+                    result = run_probe(backend, probe, [scene], **opts)[0]
             except Exception as exc:  # the backend's own failure is a verdict on this scene
                 result = ProbeResult("error", probe, detail=f"{type(exc).__name__}: {exc}")
             rh, ra = encode_result(result)

@@ -26,9 +26,10 @@ from collections import Counter
 from pathlib import Path
 from typing import Any
 
-from conformance.judge import Status
 from conformance.report import charts, images, summary
 from conformance.report.load import DERIVED_FIELDS, KEPT_FIELDS, ReportInputError, RunData, load_run
+from conformance.versions import package_version
+from conformance.vocabulary import CHECKS, FEATURES, Status
 from oracle.scene import json_text
 
 __all__ = ["MAX_FAILURES_SHOWN", "ReportInputError", "build_report", "load_results", "load_run", "write_report"]
@@ -159,18 +160,9 @@ def _run_info(data: RunData) -> dict[str, Any]:
             "host": first.get("host"), "python": first.get("python"), "workers": len(data.runs),
             "profile": profile, "seed": seed, "started": meta.get("started") or first.get("started"),
             "wall_s": meta.get("wall_s"), "command": command, "finished": meta.get("finished"),
-            "litmus": meta.get("litmus_version") or _litmus_version(), "libraries": meta.get("libraries") or {},
+            "litmus": meta.get("litmus_version") or package_version(), "libraries": meta.get("libraries") or {},
             "features": meta.get("features"), "probes": meta.get("probes"), "torn_lines": data.torn_lines,
             "sources": data.sources}
-
-
-def _litmus_version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("litmus")
-    except PackageNotFoundError:
-        return "unknown (not installed)"
 
 
 def _totals(cases: list[dict[str, Any]]) -> dict[str, int]:
@@ -189,7 +181,6 @@ def render_run(data: RunData, out: Path, *, charts_too: bool = True, up: str = "
     _copy_inputs(data, out)
     _copy_static(out)
     from conformance.expectations import load_expectations
-    from conformance.plugin import FEATURES
 
     backend = data.backend
     failures = _prepare_cases(data, out, backend)
@@ -197,7 +188,7 @@ def render_run(data: RunData, out: Path, *, charts_too: bool = True, up: str = "
     bench, bench_problems = charts.bench_charts(out)
     info = _run_info(data)
     known = load_expectations(backend)["deviations"] if backend else []
-    context = {"run": info, "known": known, "probes": summary.PROBES, "statuses": [s.label for s in Status],
+    context = {"run": info, "known": known, "probes": CHECKS, "statuses": [s.label for s in Status],
                "totals": _totals(data.cases), "matrix": summary.matrix(data.cases), "failures": failures,
                "ambiguity": summary.ambiguity(data.cases), "features_described": FEATURES,
                "problems": [c for c in data.cases if c["status"] in summary.PROBLEM_STATUSES],
@@ -256,7 +247,7 @@ def build_report(inputs: list[Path], out: Path) -> str:
                    for k in range(1, len(runs))]
     features = sorted({f for r in runs for f in r["matrix"]})
     html = _environment().get_template("compare.html.j2").render(
-        root="", runs=runs, comparisons=comparisons, features=features, probes=summary.PROBES,
+        root="", runs=runs, comparisons=comparisons, features=features, probes=CHECKS,
         statuses=[s.label for s in Status], generated=time.time())
     _write(out / "index.html", html)
     return "; ".join(f"{r['label']}: {r['summary']}" for r in runs)

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from conformance.judge import Status
+from conformance.vocabulary import Status
 
 CASE_FIELDS = ("feature", "test", "probe", "status")
 # added by the report itself: dropped when a results.json is re-read (those in KEPT_FIELDS are also written to it)

@@ -9,9 +9,9 @@ from typing import Any
 
 import numpy as np
 
-from conformance.judge import FLOOR, Status
+from conformance.vocabulary import TOLERANCE_FLOOR as FLOOR
+from conformance.vocabulary import Status
 
-PROBES = ("feedback", "point", "image", "state")
 PROBLEM_STATUSES = ("crash", "timeout", "gl-error")
 
 

@@ -26,7 +26,9 @@ from typing import Any
 
 import numpy as np
 
-from conformance.judge import Status, judge_vertices
+from conformance.backends.base import run_probe
+from conformance.judge import judge_vertices
+from conformance.vocabulary import Status
 from oracle.scene import Scene, scene_from_json, scene_to_json
 
 __all__ = ["nudge_scene", "nudged_verdicts", "repeated_run"]
@@ -74,9 +76,8 @@ def nudged_verdicts(scenes: Sequence[Scene], backend: Any, probe: str = "point",
     """Judge each scene and its one-ulp nudge on ``backend``; count verdict changes and the ambiguous ones."""
     rng = np.random.default_rng(seed)
     nudged = [nudge_scene(s, rng, nudge_zeros) for s in scenes]
-    run = backend.point_probe if probe == "point" else backend.feedback
-    before = [judge_vertices(s, r) for s, r in zip(scenes, run(list(scenes)), strict=True)]
-    after = [judge_vertices(s, r) for s, r in zip(nudged, run(nudged), strict=True)]
+    before = [judge_vertices(s, r) for s, r in zip(scenes, run_probe(backend, probe, scenes), strict=True)]
+    after = [judge_vertices(s, r) for s, r in zip(nudged, run_probe(backend, probe, nudged), strict=True)]
     changes = []
     counts: dict[str, int] = defaultdict(int)
     for k, (a, b) in enumerate(zip(before, after, strict=True)):
@@ -120,7 +121,7 @@ def repeated_run(features: Sequence[str], backend: str = "osmesa-llvmpipe", prof
     with tempfile.TemporaryDirectory(prefix="litmus-stability-") as tmp:
         for k in range(2):
             report = Path(tmp) / f"run{k}"
-            cmd = [sys.executable, "-m", "conformance.cli", "run", "--backend", backend, "--profile", profile,
+            cmd = [sys.executable, "-m", "conformance.commands", "run", "--backend", backend, "--profile", profile,
                    "--features", ",".join(features), "--report", str(report), *extra]
             start = time.perf_counter()
             proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s, check=False, env=env)

@@ -64,7 +64,8 @@ def _spread(values: list[float]) -> dict[str, float]:
 def first_call_seconds() -> float:
     """A fresh interpreter's first fast-path call on a tiny scene: numba's import plus the kernel's compile
     (first run in a checkout) or its load from the on-disk cache (every later run)."""
-    code = ("import time; from conformance.bench import benchmark_scene; from oracle.lighting import shade; "
+    code = ("import time; from conformance.measure.oracle_speed import benchmark_scene; "
+            "from oracle.lighting import shade; "
             "s = benchmark_scene(1, 3); t = time.perf_counter(); shade(s, terms=False); "
             "print(time.perf_counter() - t)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
@@ -86,7 +87,7 @@ def compare_rounds(n_lights: int, n_vertices: int, repeat: int, against: str | N
     vl = n_lights * n_vertices
     timer = None
     if against:
-        from conformance.bench_gl import GLLightingTimer
+        from conformance.measure.gl_lighting_timer import GLLightingTimer
 
         timer = GLLightingTimer(n_lights, n_vertices, against)
     fast_ok = available()

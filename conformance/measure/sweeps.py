@@ -4,7 +4,7 @@ input walks toward the singular point (log-spaced, so the last decades are seen)
 Each sweep is a few scenes whose vertices carry the swept parameter (one scene per point where the parameter
 is scene state: shininess, the modelview). The error at a sweep point is the largest channel error of the
 front clamped primary colour over the vertices of that point (the compared quantity of
-``conformance.benchmark.methods``). Points where the judge would accept either side of a discontinuity, or
+``conformance.measure.methods``). Points where the judge would accept either side of a discontinuity, or
 where the spec leaves the result undefined (the oracle's GL_SPEC flags), are marked: there an error is
 allowed to be as large as the jump.
 """
@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from conformance.benchmark.methods import MODEL_METHODS, GLMethod, comparable
+from conformance.measure.methods import MODEL_METHODS, GLMethod, comparable
 from conformance.strategies import rotation
 from oracle.bounds import GL_SPEC
 from oracle.lighting import shade

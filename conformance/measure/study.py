@@ -9,7 +9,6 @@ With ``--report DIR`` it writes ``DIR/bench/bench.json``, one SVG per chart and 
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import platform
@@ -21,12 +20,12 @@ from typing import Any
 
 import numpy as np
 
-from conformance.benchmark import accuracy as acc
-from conformance.benchmark import charts, sweeps, tessellation, throughput
-from conformance.benchmark.methods import GL_PROBES, MODEL_METHODS, GLMethod, close_gl_methods, open_gl_methods
-from conformance.benchmark.options import DEFAULT_BACKENDS, PARTS
+from conformance.measure import BENCH_BACKENDS, BENCH_PARTS, charts, sweeps, tessellation, throughput
+from conformance.measure import method_accuracy as acc
+from conformance.measure.methods import MODEL_METHODS, GLMethod, close_gl_methods, open_gl_methods
+from conformance.vocabulary import PROBES
 
-__all__ = ["Config", "bench_command", "run_benchmark", "write_outputs"]
+__all__ = ["Config", "jsonable", "run_benchmark", "text_table", "write_outputs"]
 
 STABILITY_FEATURES = ("diffuse", "spot_cutoff", "specular_exponent")
 
@@ -35,8 +34,8 @@ STABILITY_FEATURES = ("diffuse", "spot_cutoff", "specular_exponent")
 class Config:
     quick: bool = False
     repeat: int = 5
-    backends: tuple[str, ...] = DEFAULT_BACKENDS
-    parts: tuple[str, ...] = PARTS[:4]
+    backends: tuple[str, ...] = BENCH_BACKENDS
+    parts: tuple[str, ...] = BENCH_PARTS[:4]
     seed: int = 0
 
     @property
@@ -68,21 +67,21 @@ class Config:
         return ("emission",) if self.quick else STABILITY_FEATURES
 
 
-def _log(msg: str) -> None:
+def log(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
-def _jsonable(x: Any) -> Any:
+def jsonable(x: Any) -> Any:
     if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
+        return {str(k): jsonable(v) for k, v in x.items()}
     if isinstance(x, list | tuple):
-        return [_jsonable(v) for v in x]
+        return [jsonable(v) for v in x]
     if isinstance(x, np.generic):
         x = x.item()
     if isinstance(x, float) and not math.isfinite(x):
         return None if math.isnan(x) else ("inf" if x > 0 else "-inf")
     if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
+        return jsonable(x.tolist())
     return x
 
 
@@ -107,16 +106,16 @@ def _image_accuracy(gl: GLMethod, size: int = 64) -> dict[str, Any]:
 
 def run_benchmark(cfg: Config) -> dict[str, Any]:
     """Measure every part in ``cfg.parts``; return bench.json's content (arrays as lists)."""
-    from conformance.backends.bench import small_scene
+    from conformance.measure.probe_speed import small_scene
 
     out: dict[str, Any] = {"config": {"quick": cfg.quick, "repeat": cfg.repeat, "backends": list(cfg.backends),
                                       "parts": list(cfg.parts), "seed": cfg.seed},
                            "machine": {"python": platform.python_version(), "platform": platform.platform()},
                            "started": time.time(), "methods": {}}
-    probes = GL_PROBES
+    probes = PROBES
     needs_gl = {"accuracy", "throughput", "sweeps", "tessellation", "stability"} & set(cfg.parts)
-    _log(f"litmus bench: starting backends {', '.join(cfg.backends)}")
-    gl_methods = open_gl_methods(cfg.backends, probes, small_scene(0), log=_log) if needs_gl else []
+    log(f"litmus bench: starting backends {', '.join(cfg.backends)}")
+    gl_methods = open_gl_methods(cfg.backends, probes, small_scene(0), log=log) if needs_gl else []
     try:
         for m in gl_methods:
             out["methods"][m.name] = {"kind": "gl", "backend": m.backend_name, "probe": m.probe,
@@ -136,13 +135,13 @@ def run_benchmark(cfg: Config) -> dict[str, Any]:
             for name, build in sweeps.SWEEPS.items():
                 start = time.perf_counter()
                 out["sweeps"][name] = sweeps.sweep_summary(sweeps.run_sweep(build(cfg.sweep_points), llvm_point))
-                _log(f"  sweep {name}: {time.perf_counter() - start:.1f} s")
+                log(f"  sweep {name}: {time.perf_counter() - start:.1f} s")
         if "tessellation" in cfg.parts:
             start = time.perf_counter()
             levels, size = (tessellation.QUICK_LEVELS, 64) if cfg.quick else (tessellation.LEVELS, 192)
             out["tessellation"] = {"size": size, "rows": tessellation.tessellation_rows(
                 levels, size, 1 if cfg.quick else 3, llvm_image)}
-            _log(f"  tessellation: {time.perf_counter() - start:.1f} s")
+            log(f"  tessellation: {time.perf_counter() - start:.1f} s")
         if "stability" in cfg.parts:
             out["stability"] = _stability(cfg, llvm_point)
     finally:
@@ -156,7 +155,7 @@ def run_benchmark(cfg: Config) -> dict[str, Any]:
 def _accuracy(cfg: Config, gl_methods: list[GLMethod]) -> dict[str, Any]:
     start = time.perf_counter()
     inputs = acc.accuracy_inputs(cfg.per_region, cfg.seed)
-    _log(f"  accuracy inputs: {len(inputs.scenes)} scenes, {inputs.vertex_lights} vertex-lights, reference in "
+    log(f"  accuracy inputs: {len(inputs.scenes)} scenes, {inputs.vertex_lights} vertex-lights, reference in "
          f"{time.perf_counter() - start:.1f} s")
     rows: dict[str, Any] = {}
     for m in MODEL_METHODS:
@@ -176,7 +175,7 @@ def _accuracy(cfg: Config, gl_methods: list[GLMethod]) -> dict[str, Any]:
             if bad:
                 summary["probe_failures"] = {"count": len(bad), "first": bad[0]}
             rows[m.name] = summary
-    _log(f"  accuracy: {time.perf_counter() - start:.1f} s")
+    log(f"  accuracy: {time.perf_counter() - start:.1f} s")
     return {"scenes": len(inputs.scenes), "vertex_lights": inputs.vertex_lights,
             "regions": sorted(set(inputs.region)), "per_region": cfg.per_region,
             "quantity": "front face clamped primary colour (points, GL_SINGLE_COLOR); ulp32 = error / float32 "
@@ -204,15 +203,15 @@ def _throughput(cfg: Config, gl_methods: list[GLMethod]) -> dict[str, Any]:
             row["vertex_lights_ratio_to_float64"] = row["vertex_lights_per_s"]["median"] / \
                 base["vertex_lights_per_s"]["median"]
             row["scenes_ratio_to_float64"] = row["scenes_per_s"]["median"] / base["scenes_per_s"]["median"]
-    _log(f"  throughput: {time.perf_counter() - start:.1f} s")
-    return {"large_scene": f"conformance.bench.benchmark_scene(8, {cfg.large_vertices}) "
+    log(f"  throughput: {time.perf_counter() - start:.1f} s")
+    return {"large_scene": f"conformance.measure.oracle_speed.benchmark_scene(8, {cfg.large_vertices}) "
                            f"(mpmath: {cfg.reference_vertices} vertices)",
-            "small_scenes": f"{cfg.small_scenes} x conformance.backends.bench.small_scene (1 light, 3 vertices)",
+            "small_scenes": f"{cfg.small_scenes} x conformance.measure.probe_speed.small_scene (1 light, 3 vertices)",
             "repeat": cfg.repeat, "methods": rows}
 
 
 def _stability(cfg: Config, llvm_point: GLMethod | None) -> dict[str, Any]:
-    from conformance.benchmark.verdict_stability import nudged_verdicts, repeated_run
+    from conformance.measure.verdict_stability import nudged_verdicts, repeated_run
 
     start = time.perf_counter()
     result: dict[str, Any] = {}
@@ -226,7 +225,7 @@ def _stability(cfg: Config, llvm_point: GLMethod | None) -> dict[str, Any]:
             scenes += acc.draw_scenes(acc.INPUT_REGIONS[name](), cfg.nudge_per_region, 1000 + k)
         result["nudge"] = nudged_verdicts(scenes, llvm_point.backend, seed=cfg.seed)
         result["nudge_zeros_too"] = nudged_verdicts(scenes, llvm_point.backend, seed=cfg.seed, nudge_zeros=True)
-    _log(f"  stability: {time.perf_counter() - start:.1f} s")
+    log(f"  stability: {time.perf_counter() - start:.1f} s")
     return result
 
 
@@ -378,55 +377,6 @@ def write_outputs(result: dict[str, Any], bench_dir: Path) -> list[dict[str, str
         charts.tessellation_chart(result["tessellation"]["rows"], bench_dir / "tessellation.svg")
         manifest.append({"file": "tessellation.svg", "title": "Tessellation: Gouraud against per-pixel lighting",
                          "caption": tessellation_caption(result["tessellation"])})
-    (bench_dir / "bench.json").write_text(json.dumps(_jsonable(result), indent=1))
+    (bench_dir / "bench.json").write_text(json.dumps(jsonable(result), indent=1))
     (bench_dir / "charts.json").write_text(json.dumps(manifest, indent=1))
     return manifest
-
-
-def bench_command(args: argparse.Namespace) -> int:
-    parts = tuple(p.strip() for p in args.parts.split(",") if p.strip())
-    if args.stability and "stability" not in parts:
-        parts += ("stability",)
-    unknown = [p for p in parts if p not in PARTS]
-    if unknown:
-        print(f"litmus bench: --parts: unknown part(s) {', '.join(unknown)}; known: {', '.join(PARTS)}",
-              file=sys.stderr)
-        return 2
-    repeat = args.repeat if args.repeat is not None else (2 if args.quick else 5)
-    if repeat < 1:
-        print(f"litmus bench: --repeat {repeat}: must be at least 1", file=sys.stderr)
-        return 2
-    backends = tuple(b.strip() for b in args.backends.split(",") if b.strip())
-    from conformance.backends.registry import resolve
-
-    for b in backends:
-        try:
-            resolve(b)
-        except ValueError as exc:
-            print(f"litmus bench: --backends: {exc}", file=sys.stderr)
-            return 2
-    if args.chart and Path(args.chart).suffix.lower() not in (".svg", ".png"):
-        print(f"litmus bench: --chart {args.chart}: the file must end in .svg or .png", file=sys.stderr)
-        return 2
-    result = run_benchmark(Config(quick=args.quick, repeat=repeat, backends=backends, parts=parts))
-    if args.report:
-        report_dir = Path(args.report)
-        manifest = write_outputs(result, report_dir / "bench")
-        _log(f"litmus bench: {len(manifest)} charts, bench.json in {report_dir / 'bench'}")
-        try:
-            from conformance.report import write_report
-
-            write_report(report_dir)
-            _log(f"litmus bench: report {report_dir / 'index.html'}")
-        except Exception as exc:  # the report's bench section is another engineer's; never lose the numbers
-            _log(f"litmus bench: the HTML report could not be rebuilt ({type(exc).__name__}: {exc}); "
-                 f"bench.json and the charts are in {report_dir / 'bench'}")
-    if args.chart and result.get("pareto"):
-        result["pareto_front"] = charts.pareto_chart(result["pareto"], Path(args.chart))
-    if args.json:
-        print(json.dumps(_jsonable(result), indent=1))
-    else:
-        print(text_table(result))
-        if result.get("pareto_front"):
-            print("Pareto front: " + ", ".join(result["pareto_front"]))
-    return 0

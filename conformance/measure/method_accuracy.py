@@ -7,7 +7,7 @@ accept either side of a discontinuity or the spec leaves it undefined (the oracl
 undefined masks, the reference's undefined masks): there no single value is right, for any method.
 
 Errors are in colour units and in float32 ulp: ``|x - ref| / ulp32(ref)`` with ulp32 the float32 spacing at
-the reference value, floored at 2^-20 like ``oracle.accuracy.ulp`` (so a colour near 0 is not measured in
+the reference value, floored at 2^-20 like ``oracle_accuracy.ulp`` (so a colour near 0 is not measured in
 subnormal steps). The float64 oracle's float64-ulp figure is that times 2^-29.
 """
 
@@ -24,8 +24,8 @@ from hypothesis import HealthCheck, Phase, given, seed, settings
 from hypothesis import strategies as st
 
 from conformance import strategies as S
-from conformance.benchmark.methods import comparable
-from oracle.accuracy import ulp
+from conformance.measure.methods import comparable
+from conformance.measure.oracle_accuracy import ulp
 from oracle.bounds import GL_SPEC
 from oracle.lighting import shade
 from oracle.scene import Scene
@@ -56,7 +56,7 @@ def draw_scenes(strategy: st.SearchStrategy[Scene], count: int, seed_value: int)
 
 
 def ulp32(ref: np.ndarray) -> np.ndarray:
-    """The float32 spacing at each reference value, floored at 2^-20 (``oracle.accuracy.ulp`` times 2^29)."""
+    """The float32 spacing at each reference value, floored at 2^-20 (``oracle_accuracy.ulp`` times 2^29)."""
     return np.vectorize(lambda x: ulp(float(x)) * FLOAT32_TO_64_ULP, otypes=[np.float64])(ref)
 
 

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from conformance.benchmark.methods import GLMethod
+from conformance.measure.methods import GLMethod
 from oracle.examples import lecture_scenes
 from oracle.geometry import matrix
 from oracle.lighting import shade

@@ -1,10 +1,10 @@
 """How fast a real GL lights vertices: the yardstick for the oracle's speed (``litmus bench oracle``).
 
-    python -m conformance.bench_gl --backend osmesa-llvmpipe --lights 8 --vertices 1000000 --repeat 5
+    python -m conformance.measure.gl_lighting_timer --backend osmesa-llvmpipe --lights 8 --vertices 1000000 --repeat 5
 
 Runs in a child process (the backend's environment, e.g. PYOPENGL_PLATFORM=osmesa, must be set before
 OpenGL is imported; ``GLLightingTimer`` starts one and asks it for timings). The scene is
-``conformance.bench.benchmark_scene``: its state calls come from conformance/glcalls.py, its vertices are
+``conformance.measure.oracle_speed.benchmark_scene``: its state calls come from conformance/glcalls.py, its vertices are
 drawn as GL_POINTS from client arrays into a small framebuffer, each draw timed to glFinish. The same draw
 with GL_LIGHTING off is timed alternately, so "lit minus unlit" is the lighting's own cost (vertex fetch,
 transform and the 16x16 point raster excluded). Alone, the child prints one JSON object: the renderer
@@ -38,8 +38,8 @@ def _setup(n_lights: int, n_vertices: int, backend: str):  # -> (draw(lit) -> se
     from OpenGL.raw.GL.VERSION import GL_1_1 as raw11
 
     from conformance.backends.glrun import Executor
-    from conformance.bench import benchmark_scene
     from conformance.glcalls import array_setup_calls, state_calls
+    from conformance.measure.oracle_speed import benchmark_scene
 
     scene = benchmark_scene(n_lights, n_vertices)
     fbo = int(GL.glGenFramebuffers(1))
@@ -80,7 +80,7 @@ class GLLightingTimer:
 
         self.backend, self.timeout_s = backend, timeout_s
         env = {**os.environ, **resolve(backend).env}
-        cmd = [sys.executable, "-m", "conformance.bench_gl", "--serve", "--backend", backend,
+        cmd = [sys.executable, "-m", "conformance.measure.gl_lighting_timer", "--serve", "--backend", backend,
                "--lights", str(n_lights), "--vertices", str(n_vertices)]
         self.proc = subprocess.Popen(cmd, env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                      stderr=subprocess.PIPE, text=True)

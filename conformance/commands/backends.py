@@ -1,4 +1,4 @@
-"""``litmus backends`` and ``litmus probe``: added to the main parser by conformance/cli.py."""
+"""``litmus backends`` (which GL implementations run here) and ``litmus probe`` (one probe on one scene)."""
 
 from __future__ import annotations
 
@@ -7,10 +7,10 @@ import json
 import sys
 from typing import Any
 
-from conformance.backends.registry import DEFAULT_BACKEND
+from conformance.vocabulary import DEFAULT_BACKEND, PROBES
 
 
-def add_subcommands(subparsers: Any) -> None:
+def add_subcommand(subparsers: Any) -> None:
     p = subparsers.add_parser("backends", help="list GL backends, whether each runs here (and why not), GL strings")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.add_argument("--extensions", action="store_true", help="also print each backend's extension list")
@@ -21,7 +21,7 @@ def add_subcommands(subparsers: Any) -> None:
     p.add_argument("--backend", default=DEFAULT_BACKEND,
                    help="built-in name, litmus.backends entry point or package.module:Class "
                    f"(default {DEFAULT_BACKEND})")
-    p.add_argument("--probe", choices=("feedback", "point", "image"), default="point")
+    p.add_argument("--probe", choices=PROBES, default="point")
     p.add_argument("--size", type=int, nargs=2, metavar=("W", "H"), help="image size (default: the viewport's)")
     p.add_argument("--timeout", type=float, default=60.0, help="seconds per scene before a hang is a verdict")
     p.add_argument("--c", action="store_true", help="also print the probe's GL calls as C")
@@ -56,26 +56,25 @@ def _cmd_backends(args: argparse.Namespace) -> int:
 def _cmd_probe(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from conformance.backends import BackendUnavailable, open_backend
+    from conformance.backends import BackendUnavailable, open_backend, run_probe
     from conformance.backends.oracle_backend import OracleBackend
     from conformance.backends.probes import feedback_calls, image_calls, point_calls
-    from conformance.cli import _load_scene_file
+    from conformance.commands.scene_input import load_scene_file
     from conformance.glcalls import to_c
 
-    scene = _load_scene_file(args.scene)
+    scene = load_scene_file(args.scene)
     try:
         backend = open_backend(args.backend, timeout_s=args.timeout)
     except (BackendUnavailable, ValueError) as exc:
         print(f"litmus: {exc}", file=sys.stderr)
         return 2
     size = tuple(args.size) if args.size else None
+    opts = {"size": size} if args.probe == "image" else {}
     try:
-        run = {"feedback": lambda b: b.feedback([scene]), "point": lambda b: b.point_probe([scene]),
-               "image": lambda b: b.image([scene], size)}[args.probe]
-        result = run(backend)[0]
+        result = run_probe(backend, args.probe, [scene], **opts)[0]
     finally:
         backend.close()
-    expected = run(OracleBackend())[0]
+    expected = run_probe(OracleBackend(), args.probe, [scene], **opts)[0]
 
     def plain(a: np.ndarray | None) -> Any:
         return None if a is None else np.asarray(a).tolist()

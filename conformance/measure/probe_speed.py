@@ -1,6 +1,6 @@
 """Backend throughput: scenes/s and vertex-lights/s per probe, and what the process boundary costs.
 
-    python -m conformance.backends.bench [--backend osmesa-llvmpipe] [--small 200] [--large 100000]
+    litmus bench probes [--backend osmesa-llvmpipe] [--small 200] [--large 100000]
 
 Machines are noisy, so every comparison is a ratio of two numbers measured in the same run: the process
 boundary's cost is the round-trip wall time over the time the backend itself spent on the same scenes
@@ -9,17 +9,15 @@ inside the worker (``ProbeResult.elapsed_s``, an in-process call there), batched
 
 from __future__ import annotations
 
-import argparse
 import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
-from conformance.backends import open_backend
+from conformance.backends import open_backend, run_probe
+from conformance.vocabulary import PROBES
 from oracle.scene import Light, Material, Materials, Scene, Vertices
-
-PROBES = ("feedback", "point", "image")
 
 
 def small_scene(seed: int) -> Scene:
@@ -43,10 +41,6 @@ def large_scene(n: int, lights: int = 8, seed: int = 0) -> Scene:
                  vertices=Vertices(pos, normal))
 
 
-def _call(backend: Any, probe: str) -> Callable[[Sequence[Scene]], list]:
-    return {"feedback": backend.feedback, "point": backend.point_probe, "image": backend.image}[probe]
-
-
 def _timed(fn: Callable[[], list]) -> tuple[float, list]:
     start = time.perf_counter()
     out = fn()
@@ -64,7 +58,9 @@ def bench_backends(names: Sequence[str] = ("osmesa-llvmpipe",), small: int = 200
     for name in names:
         with open_backend(name, timeout_s=300) as backend:
             for probe in probes:
-                run = _call(backend, probe)
+                def run(scenes, backend=backend, probe=probe):
+                    return run_probe(backend, probe, scenes)
+
                 run(smalls[:3])  # warm up: shader compilation for this state, framebuffers
                 wall, res = _timed(lambda run=run: run(smalls))
                 inside = sum(r.elapsed_s for r in res)
@@ -96,18 +92,3 @@ def bench_backends(names: Sequence[str] = ("osmesa-llvmpipe",), small: int = 200
         out(f"point probe on {gl_point[0]['backend']} vs the oracle on the same large scene: "
             f"{gl_point[0]['vertex_lights_per_s'] * wall_o / (len(big.vertices) * len(big.lights)):.2f}x")
     return rows
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--backend", nargs="+", default=["osmesa-llvmpipe"])
-    parser.add_argument("--small", type=int, default=200, help="number of small scenes (1 light, 3 vertices)")
-    parser.add_argument("--large", type=int, default=100_000, help="vertices of the large scene (8 lights)")
-    parser.add_argument("--probe", nargs="+", choices=PROBES, default=list(PROBES))
-    args = parser.parse_args(argv)
-    bench_backends(args.backend, args.small, args.large, args.probe)
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -7,27 +7,37 @@ returns per-channel errors for the unclamped and clamped primary and secondary c
 * ``ulp``: ``|oracle - ref| / ulp(max(|ref|, 2^-20))`` with ``ulp(x) = 2^(floor(log2 x) - 52)``;
 * ``ratio``: ``|oracle - ref| / bound`` where bound is the oracle's own ``*_error`` (inf if the bound is 0
   and the error is not);
-* ``ok``: ``|oracle - ref| <= max(4 ulp, bound)``: the issue's target, or the oracle's honest bound.
+* ``ok``: ``|oracle - ref| <= max(4 ulp, bound)``: the oracle's accuracy target, or else its own bound.
 
 A true value beyond float64's range (an unnormalised normal through a nearly singular modelview raised to
 shininess 128 can reach 1e756) cannot be represented: there the oracle must return the infinity of the
 right sign; such channels count as ``overflow`` and are left out of the ulp statistics.
+
+``region_summary(name, cases, seed)`` draws seeded scenes of one region of the input domain (the whole
+domain, the well-conditioned part, each hard region of conformance.strategies) and summarises them: cases,
+vertices compared and excluded, max and 99th-percentile ulp, the fraction within 4 ulp, the largest
+error / bound, the channels that break max(4 ulp, bound) (must be none) and the overflows.
 """
 
 from __future__ import annotations
 
 import math
+import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from hypothesis import HealthCheck, Phase, given, seed, settings
+from hypothesis import strategies as st
 from mpmath import mpf
 
+from conformance import strategies as S
 from oracle.bounds import FLOAT64
 from oracle.lighting import shade
 from oracle.reference import reference_shade
 from oracle.scene import Scene
 
-__all__ = ["CHANNELS", "TARGET_ULP", "Measurement", "measure", "ulp", "ulp_floor"]
+__all__ = ["CHANNELS", "REGIONS", "TARGET_ULP", "Measurement", "measure", "region_summary", "ulp", "ulp_floor"]
 
 TARGET_ULP = 4.0
 DOUBLE_MAX = float(np.finfo(np.float64).max)
@@ -104,3 +114,42 @@ def measure(scene: Scene, specular: str = "blinn", digits: int = 50) -> Measurem
                     where.append((int(i), face, name, k))
     return Measurement(np.array(ulps), np.array(ratios), np.array(oks, dtype=bool), np.array(clamped, dtype=bool),
                        where, int((~excluded).sum()), int(excluded.sum()), overflow)
+
+
+REGIONS: dict[str, tuple[Callable[[], st.SearchStrategy], str]] = {
+    "whole_domain": (S.scenes, "blinn"),
+    "whole_domain_phong": (S.scenes, "phong"),
+    "well_conditioned": (S.well_conditioned_scenes, "blinn"),
+    **{name: (strategy, "blinn") for name, strategy in S.REGIONS.items()},
+}
+
+
+def region_summary(name: str, cases: int, seed_value: int) -> dict[str, float]:
+    """Draw ``cases`` scenes of one region and summarise their measurements."""
+    strategy, specular = REGIONS[name]
+    results: list[Measurement] = []
+
+    @seed(seed_value)
+    @settings(max_examples=cases, deadline=None, database=None, phases=[Phase.generate],
+              suppress_health_check=list(HealthCheck))
+    @given(strategy())
+    def collect(scene: object) -> None:
+        results.append(measure(scene, specular=specular))  # type: ignore[arg-type]
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        collect()
+    ulps = np.concatenate([m.ulp for m in results]) if results else np.zeros(0)
+    ratio = np.concatenate([m.ratio for m in results]) if results else np.zeros(0)
+    ok = np.concatenate([m.ok for m in results]) if results else np.zeros(0, dtype=bool)
+    return {
+        "cases": len(results),
+        "vertices": sum(m.vertices for m in results),
+        "excluded": sum(m.excluded for m in results),
+        "max_ulp": float(ulps.max()) if ulps.size else 0.0,
+        "p99_ulp": float(np.percentile(ulps, 99)) if ulps.size else 0.0,
+        "within_4": float((ulps <= TARGET_ULP).mean()) if ulps.size else 1.0,
+        "max_ratio": float(ratio.max()) if ratio.size else 0.0,
+        "violations": int((~ok).sum()),
+        "overflow": sum(m.overflow for m in results),
+    }

@@ -10,9 +10,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from conformance.plugin import DEFAULT_BACKEND, FEATURES, PROBES
-
-PROFILES = ("dev", "ci", "thorough", "calibrate")
+from conformance.versions import package_version
+from conformance.vocabulary import DEFAULT_BACKEND, FEATURES, PROBES, PROFILES
 
 
 def add_subcommand(sub: Any) -> None:
@@ -30,50 +29,6 @@ def add_subcommand(sub: Any) -> None:
     p.add_argument("-n", "--workers", default=None, help="pytest-xdist workers (e.g. 2 or auto)")
     p.add_argument("--pytest-args", default="", help="extra arguments passed to pytest, as one string")
     p.set_defaults(func=run_command)
-
-
-def add_report_subcommand(sub: Any) -> None:
-    p = sub.add_parser("report", help="rebuild a run's HTML report from its stored results (also after a killed run), "
-                       "or compare several runs")
-    p.add_argument("inputs", nargs="+", metavar="RESULTS",
-                   help="a run's report directory (results*.jsonl), a results*.jsonl or a results.json; with one "
-                   "directory and no --out the report is rebuilt in place")
-    p.add_argument("--out", default=None, metavar="DIR",
-                   help="write the report here; several inputs give a comparison (changes first) with each run's "
-                   "report under DIR/runs/")
-    p.set_defaults(func=report_command)
-
-
-def report_command(args: argparse.Namespace) -> int:
-    from conformance.report import ReportInputError, build_report, load_run, write_report
-
-    inputs = [Path(p) for p in args.inputs]
-    try:
-        if args.out is None:
-            if len(inputs) > 1 or not inputs[0].is_dir():
-                print("litmus report: --out DIR is needed unless a single report directory is rebuilt in place",
-                      file=sys.stderr)
-                return 2
-            out = inputs[0]
-            load_run(out)  # a clear error for a directory that holds no results
-            summary = write_report(out)
-        else:
-            out = Path(args.out)
-            summary = build_report(inputs, out)
-    except ReportInputError as exc:
-        print(f"litmus report: {exc}", file=sys.stderr)
-        return 2
-    print(f"litmus: {summary}  report: {out / 'index.html'}")
-    return 0
-
-
-def _version(distribution: str) -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version(distribution)
-    except PackageNotFoundError:
-        return "not installed"
 
 
 def _features(text: str) -> list[str]:
@@ -101,8 +56,8 @@ def run_command(args: argparse.Namespace) -> int:
     meta = {
         "backend": args.backend, "profile": args.profile, "features": features or list(FEATURES),
         "probes": args.probe or list(PROBES), "command": " ".join(shlex.quote(c) for c in command),
-        "started": time.time(), "litmus_version": _version("litmus"),
-        "libraries": {name: _version(name) for name in ("numpy", "hypothesis", "pytest", "PyOpenGL", "mpmath")},
+        "started": time.time(), "litmus_version": package_version("litmus"),
+        "libraries": {name: package_version(name) for name in ("numpy", "hypothesis", "pytest", "PyOpenGL", "mpmath")},
     }
     (report_dir / "run.json").write_text(json.dumps(meta, indent=1))
     pytest_args = ["--pyargs", "conformance.suite", "--backend", args.backend, "--hypothesis-profile", args.profile,

@@ -1,9 +1,9 @@
 """Where a conformance run's wall time goes: a pytest plugin that times the run's parts in place.
 
-    pytest -p conformance.run_profile --pyargs conformance.suite --backend osmesa-llvmpipe \\
+    pytest -p conformance.measure.run_profile --pyargs conformance.suite --backend osmesa-llvmpipe \\
         --hypothesis-profile ci [-m "diffuse or spot_cutoff"] --litmus-report DIR
 
-(or ``litmus run ... --pytest-args "-p conformance.run_profile"``). At the end it prints, separately for
+(or ``litmus run ... --pytest-args "-p conformance.measure.run_profile"``). At the end it prints, separately for
 hypothesis's shrinking phase and the rest (generation, explicit examples, regressions), the seconds spent in:
 
 * probes: the round trip to the backend worker; of which GL: the time the worker's backend itself reported

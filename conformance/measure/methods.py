@@ -20,13 +20,13 @@ from typing import Any
 
 import numpy as np
 
+from conformance.backends.base import run_probe
 from oracle.lighting import shade
 from oracle.reference import reference_shade
 from oracle.scene import LightModel, Scene
 
-__all__ = ["GL_PROBES", "MODEL_METHODS", "GLMethod", "ModelMethod", "comparable", "open_gl_methods"]
+__all__ = ["MODEL_METHODS", "GLMethod", "ModelMethod", "comparable", "open_gl_methods"]
 
-GL_PROBES = ("feedback", "point", "image")
 
 
 def comparable(scene: Scene) -> Scene:
@@ -83,8 +83,7 @@ class GLMethod:
 
     def results(self, scenes: Sequence[Scene]) -> list[Any]:
         """ProbeResults, one per scene (statuses other than ok are verdicts, never exceptions)."""
-        call = {"feedback": self.backend.feedback, "point": self.backend.point_probe, "image": self.backend.image}
-        return call[self.probe](list(scenes))
+        return run_probe(self.backend, self.probe, scenes)
 
     def colours(self, scenes: Sequence[Scene]) -> tuple[list[np.ndarray | None], list[str]]:
         """Per scene: (N, 4) front clamped primary (NaN rows where a vertex came back missing) or None, and

@@ -1,0 +1,73 @@
+"""The words every part of litmus shares: verdicts and their order, features, probes, profiles, the default
+backend. It imports nothing of litmus, so anything may import it.
+"""
+
+from __future__ import annotations
+
+from enum import IntEnum
+
+
+class Status(IntEnum):
+    """A case's verdict. Ordered like piglit's statuses, so a regression between two runs is ``old < new``."""
+
+    PASS = 0
+    AMBIGUOUS = 1
+    UNSUPPORTED = 2
+    FAIL = 3
+    GL_ERROR = 4
+    TIMEOUT = 5
+    CRASH = 6
+
+    @property
+    def label(self) -> str:
+        return self.name.lower().replace("_", "-")
+
+    @classmethod
+    def from_label(cls, label: str) -> Status:
+        return cls[label.upper().replace("-", "_")]
+
+
+FEATURES: dict[str, str] = {
+    "emission": "material emission e_cm",
+    "ambient_scene": "global ambient a_cm * a_cs (GL_LIGHT_MODEL_AMBIENT)",
+    "ambient_light": "per-light ambient a_cm * a_cli",
+    "diffuse": "diffuse (n.VP) d_cm * d_cli",
+    "specular_exponent": "specular with GL's half vector, shininess 0..128, infinite viewer",
+    "specular_local_eye_half_angle": "specular with a local viewer (h = VP + VPe)",
+    "attenuation_position": "constant, linear and quadratic attenuation of positional lights",
+    "spot_exponent_direction": "spot exponent and direction, positional and directional spotlights",
+    "spot_cutoff": "spot cutoff 0..90 and 180, the cone edge",
+    "directional_positional": "directional (w = 0) against positional lights",
+    "many_lights": "all GL_MAX_LIGHTS lights at once, any subset enabled",
+    "light_transform": "light position and spot direction under the modelview current at glLight time",
+    "two_sided": "two-sided lighting: back material, -n, back-facing polygons, points always front",
+    "color_material": "glColorMaterial, every face and mode",
+    "rescale_normal": "GL_NORMALIZE, GL_RESCALE_NORMAL and unnormalised normals",
+    "separate_specular": "GL_SEPARATE_SPECULAR_COLOR",
+    "alpha_clamp": "alpha from d_cm and clamping to [0, 1]",
+    "vertex_w": "vertices with w != 1",
+    "shading_interpolation": "flat (provoking vertex) and smooth (Gouraud) shading at pixel level",
+    "state_queries": "glGetLightfv in eye coordinates, glGetMaterialfv, defaults of every parameter",
+    "gl_errors": "GL_INVALID_VALUE / GL_INVALID_ENUM, and erroneous calls leave state unchanged",
+    "hard_regions": "where methods fail: grazing light, cone edge, exponents 0 and 128, h near 0, light at the "
+                    "vertex, extreme attenuation, tiny normals, the highlight centre",
+}
+"""Feature name -> what it covers. Each is a pytest marker and a row of the report's matrix."""
+
+PROBES = ("feedback", "point", "image")
+"""How a backend is read: feedback-mode vertex colours, one-pixel points in a float framebuffer, an image."""
+VERTEX_PROBES = ("feedback", "point")
+CHECKS = (*PROBES, "state")
+"""What a recorded case judged: one of the probes, or the state GL reports back (glGet*)."""
+
+PROBE_STATUSES = ("ok", "crash", "timeout", "gl-error", "unsupported", "error")
+"""What a backend says of one probe of one scene."""
+
+PROFILES = ("dev", "ci", "thorough", "calibrate")
+"""The hypothesis profiles ``litmus run --profile`` and the plugin know."""
+
+DEFAULT_BACKEND = "osmesa-llvmpipe"
+
+TOLERANCE_FLOOR = 1e-5
+"""The absolute part of every vertex tolerance: what the equation does not model (the float32 read-back,
+the order in which an implementation sums)."""
