@@ -5,7 +5,8 @@ drawn value is ``one_of(just(default), ...)`` where a default exists, so hypothe
 the few lines of state that cause it. All numbers are float32-representable. Vertices are few (1 to 16
 by default) because a failure is easier to read that way; ``many_vertices`` builds thousands.
 
-Edge strategies (``grazing_normals``, ``near_cone_edge``...) aim at the regions where methods fail.
+The hard-region strategies (``conformance.strategies.REGIONS``: ``grazing_scenes``, ``spot_edge_scenes``...) aim
+at the regions where methods fail.
 """
 
 from __future__ import annotations

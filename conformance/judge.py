@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from conformance.vocabulary import PIXEL_COUNT_FRACTION, Status
 from conformance.vocabulary import TOLERANCE_FLOOR as FLOOR
-from conformance.vocabulary import Status
 from oracle.bounds import GL_SPEC
 from oracle.lighting import FaceShading, Shading, shade
 from oracle.scene import Scene
@@ -214,7 +214,6 @@ PIXEL_RULE = (
     "triangle) + |grad c| * 1/8 pixel (vertex snapping); limit 1: no pixel beyond 2 L; limit 2: at most "
     "0.5% of judged pixels (and at least 1) beyond L"
 )
-PIXEL_COUNT_FRACTION = 0.005
 SNAP_PIXELS = 0.125
 
 

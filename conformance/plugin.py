@@ -45,6 +45,8 @@ def pytest_addoption(parser: pytest.Parser) -> None:
                     help="probe(s) to run (repeatable; default: all that apply to each test)")
     group.addoption("--litmus-report", default=None, metavar="DIR",
                     help="directory for results.jsonl (written as the run goes)")
+    group.addoption("--litmus-no-final-report", action="store_true", default=False,
+                    help="write no report at the session's end: the caller writes it (litmus run does)")
     parser.addini("litmus_backend", "default for --backend", default=DEFAULT_BACKEND)
     parser.addini("litmus_report", "default for --litmus-report", default="")
 
@@ -66,7 +68,7 @@ def _option(config: pytest.Config, name: str, ini: str) -> str | None:
 
 REPORT_REWRITE_SECONDS = 10.0  # at most one rewrite of the report per this many seconds, so it stays cheap
 _last_rewrite: dict[str, float] = {}
-REWRITE_COST: dict[str, float] = {"count": 0, "seconds": 0.0}  # in this process, read by ``litmus run``
+_rewrites: dict[str, float] = {"count": 0, "seconds": 0.0}  # in this process; recorded in the results at its end
 
 
 def pytest_collection_finish(session: pytest.Session) -> None:
@@ -121,8 +123,8 @@ def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None):
         _last_rewrite[report_dir] = time.monotonic()
         try:
             write_report(report_dir, final=False)
-            REWRITE_COST["count"] += 1
-            REWRITE_COST["seconds"] += time.monotonic() - _last_rewrite[report_dir]
+            _rewrites["count"] += 1
+            _rewrites["seconds"] += time.monotonic() - _last_rewrite[report_dir]
         except Exception as exc:  # the report must never stop the run it reports on
             import warnings
 
@@ -131,9 +133,10 @@ def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None):
 
 
 def pytest_sessionfinish(session: pytest.Session) -> None:
-    """Plain pytest with --litmus-report: the full report at the end (``litmus run`` writes its own, with wall time)."""
+    """With --litmus-report, the full report at the end, unless --litmus-no-final-report leaves it to the caller
+    (``litmus run`` writes it itself, with the run's wall time)."""
     report_dir = _option(session.config, "--litmus-report", "litmus_report")
-    if not report_dir or os.environ.get("PYTEST_XDIST_WORKER") or os.environ.get("LITMUS_RUN_WRITES_REPORT"):
+    if not report_dir or os.environ.get("PYTEST_XDIST_WORKER") or session.config.getoption("--litmus-no-final-report"):
         return
     from pathlib import Path
 
@@ -162,6 +165,8 @@ def litmus_session(request: pytest.FixtureRequest):  # -> conformance.harness.Se
         worker=worker,
     )
     yield session
+    if _rewrites["count"]:  # what keeping the report current cost this process, for `litmus run` to say
+        session.recorder.write({"type": "report_rewrites", **_rewrites})
     session.close()
 
 

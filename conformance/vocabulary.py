@@ -71,3 +71,6 @@ DEFAULT_BACKEND = "osmesa-llvmpipe"
 TOLERANCE_FLOOR = 1e-5
 """The absolute part of every vertex tolerance: what the equation does not model (the float32 read-back,
 the order in which an implementation sums)."""
+
+PIXEL_COUNT_FRACTION = 0.005
+"""The pixel rule's second limit: at most this fraction of the judged pixels (and at least 1) beyond L."""

@@ -18,7 +18,7 @@ from mpmath import mpf
 
 from conformance import strategies as S
 from conformance.measure.oracle_accuracy import TARGET_ULP, ulp
-from conformance.measure.oracle_speed import benchmark_scene
+from conformance.measure.workloads import benchmark_scene
 from oracle import fast
 from oracle.bounds import FLOAT64, GL_SPEC
 from oracle.lighting import FACES, Shading, shade

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import time
 from pathlib import Path
@@ -71,23 +70,19 @@ def run_command(args: argparse.Namespace) -> int:
     if args.workers:
         pytest_args += ["-n", str(args.workers)]
     pytest_args += shlex.split(args.pytest_args)
+    pytest_args.append("--litmus-no-final-report")  # written below, with the wall time
     started = time.time()
-    os.environ["LITMUS_RUN_WRITES_REPORT"] = "1"  # the plugin leaves the final report to us (with the wall time)
-    try:
-        code = pytest.main(pytest_args)
-    finally:
-        os.environ.pop("LITMUS_RUN_WRITES_REPORT", None)
+    code = pytest.main(pytest_args)
     wall = time.time() - started
-    from conformance.report import write_report
+    from conformance.report import load_run, write_report
 
     (report_dir / "run.json").write_text(json.dumps({**meta, "wall_s": wall, "finished": time.time(),
                                                      "pytest_exit": int(code)}, indent=1))
     summary = write_report(report_dir, wall_s=wall)
-    from conformance.plugin import REWRITE_COST
-
-    if REWRITE_COST["count"]:
-        print(f"litmus: the report was rewritten {REWRITE_COST['count']} times during the run, "
-              f"{REWRITE_COST['seconds']:.1f} s of {wall:.1f} s ({100 * REWRITE_COST['seconds'] / wall:.1f}%)")
+    rewrites = load_run(report_dir, allow_empty=True).report_rewrites
+    if rewrites["count"]:
+        print(f"litmus: the report was rewritten {rewrites['count']:.0f} times during the run, "
+              f"{rewrites['seconds']:.1f} s of {wall:.1f} s ({100 * rewrites['seconds'] / wall:.1f}%)")
     print(f"litmus: {summary}  report: {report_dir / 'index.html'}")
     if code == pytest.ExitCode.OK:
         return 0

@@ -4,7 +4,7 @@
 
 Runs in a child process (the backend's environment, e.g. PYOPENGL_PLATFORM=osmesa, must be set before
 OpenGL is imported; ``GLLightingTimer`` starts one and asks it for timings). The scene is
-``conformance.measure.oracle_speed.benchmark_scene``: its state calls come from conformance/glcalls.py, its vertices are
+``conformance.measure.workloads.benchmark_scene``: its state calls come from conformance/glcalls.py, its vertices are
 drawn as GL_POINTS from client arrays into a small framebuffer, each draw timed to glFinish. The same draw
 with GL_LIGHTING off is timed alternately, so "lit minus unlit" is the lighting's own cost (vertex fetch,
 transform and the 16x16 point raster excluded). Alone, the child prints one JSON object: the renderer
@@ -39,7 +39,7 @@ def _setup(n_lights: int, n_vertices: int, backend: str):  # -> (draw(lit) -> se
 
     from conformance.backends.glrun import Executor
     from conformance.glcalls import array_setup_calls, state_calls
-    from conformance.measure.oracle_speed import benchmark_scene
+    from conformance.measure.workloads import benchmark_scene
 
     scene = benchmark_scene(n_lights, n_vertices)
     fbo = int(GL.glGenFramebuffers(1))

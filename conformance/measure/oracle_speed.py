@@ -13,43 +13,10 @@ import json
 import statistics
 import subprocess
 import sys
-import time
 from collections.abc import Callable
 
-import numpy as np
-
+from conformance.measure.workloads import benchmark_scene, timed_runs
 from oracle.lighting import shade
-from oracle.scene import Light, Material, Materials, Scene, Vertices
-
-
-def benchmark_scene(n_lights: int, n_vertices: int, seed: int = 0) -> Scene:
-    """The issue's hard case: positional spot lights with attenuation and specular, random lit points."""
-    rng = np.random.default_rng(seed)
-    lights = tuple(
-        Light(index=i, position=(*rng.uniform(-3.0, 3.0, 2), float(rng.uniform(1.0, 4.0)), 1.0),
-              diffuse=(1.0, 0.9, 0.8, 1.0), specular=(1.0, 1.0, 1.0, 1.0),
-              spot_direction=(0.0, 0.0, -1.0), spot_cutoff=60.0, spot_exponent=8.0,
-              linear_attenuation=0.1, quadratic_attenuation=0.01)
-        for i in range(n_lights)
-    )
-    xy = rng.uniform(-1.0, 1.0, (n_vertices, 2))
-    position = np.concatenate([xy, np.zeros((n_vertices, 1)), np.ones((n_vertices, 1))], axis=1)
-    normal = rng.normal(size=(n_vertices, 3))
-    normal[:, 2] = np.abs(normal[:, 2])
-    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
-    material = Material(specular=(1.0, 1.0, 1.0, 1.0), shininess=32.0)
-    return Scene(lights=lights, material=Materials(material, material), primitive="points",
-                 vertices=Vertices(position, normal))
-
-
-def timed_runs(fn: Callable[[], object], repeat: int) -> list[float]:
-    """Seconds of each of ``repeat`` calls of ``fn``."""
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return times
 
 
 def _median_seconds(fn: Callable[[], object], repeat: int) -> tuple[float, float, float]:
@@ -64,7 +31,7 @@ def _spread(values: list[float]) -> dict[str, float]:
 def first_call_seconds() -> float:
     """A fresh interpreter's first fast-path call on a tiny scene: numba's import plus the kernel's compile
     (first run in a checkout) or its load from the on-disk cache (every later run)."""
-    code = ("import time; from conformance.measure.oracle_speed import benchmark_scene; "
+    code = ("import time; from conformance.measure.workloads import benchmark_scene; "
             "from oracle.lighting import shade; "
             "s = benchmark_scene(1, 3); t = time.perf_counter(); shade(s, terms=False); "
             "print(time.perf_counter() - t)")

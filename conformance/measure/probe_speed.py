@@ -13,32 +13,9 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
-import numpy as np
-
 from conformance.backends import open_backend, run_probe
+from conformance.measure.workloads import small_scene, spot_triangles_scene
 from conformance.vocabulary import PROBES
-from oracle.scene import Light, Material, Materials, Scene, Vertices
-
-
-def small_scene(seed: int) -> Scene:
-    """1 light, 3 vertices."""
-    rng = np.random.default_rng(seed)
-    pos = np.c_[rng.uniform(-0.9, 0.9, (3, 2)), np.zeros(3), np.ones(3)]
-    return Scene(lights=(Light(index=0, position=(0.2, 0.3, 2.0, 1.0)),), vertices=Vertices(pos, [[0, 0, 1]] * 3))
-
-
-def large_scene(n: int, lights: int = 8, seed: int = 0) -> Scene:
-    """``lights`` spot lights with attenuation, specular on, ``n`` vertices (rounded down to triangles)."""
-    rng = np.random.default_rng(seed)
-    n -= n % 3
-    pos = np.c_[rng.uniform(-0.95, 0.95, (n, 2)), rng.uniform(-0.5, 0.5, n), np.ones(n)]
-    normal = rng.normal(size=(n, 3))
-    normal[:, 2] = np.abs(normal[:, 2])
-    ls = tuple(Light(index=i, position=(np.cos(i), np.sin(i), 2.0, 1.0), diffuse=(0.1, 0.1, 0.1, 1),
-                     specular=(0.1, 0.1, 0.1, 1), spot_direction=(0, 0, -1), spot_cutoff=60.0, spot_exponent=2.0,
-                     linear_attenuation=0.1) for i in range(lights))
-    return Scene(lights=ls, material=Materials(Material(specular=(1, 1, 1, 1), shininess=20)), normalize=True,
-                 vertices=Vertices(pos, normal))
 
 
 def _timed(fn: Callable[[], list]) -> tuple[float, list]:
@@ -52,7 +29,7 @@ def bench_backends(names: Sequence[str] = ("osmesa-llvmpipe",), small: int = 200
     """Measure and print; returns one row per (backend, probe, scene size)."""
     rows: list[dict[str, Any]] = []
     smalls = [small_scene(i) for i in range(small)]
-    big = large_scene(large)
+    big = spot_triangles_scene(large)
     out(f"{'backend':<16} {'probe':<9} {'scenes':<22} {'scenes/s':>10} {'vertex-lights/s':>16} "
         f"{'wall/in-worker':>15}")
     for name in names:

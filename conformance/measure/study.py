@@ -106,7 +106,7 @@ def _image_accuracy(gl: GLMethod, size: int = 64) -> dict[str, Any]:
 
 def run_benchmark(cfg: Config) -> dict[str, Any]:
     """Measure every part in ``cfg.parts``; return bench.json's content (arrays as lists)."""
-    from conformance.measure.probe_speed import small_scene
+    from conformance.measure.workloads import small_scene
 
     out: dict[str, Any] = {"config": {"quick": cfg.quick, "repeat": cfg.repeat, "backends": list(cfg.backends),
                                       "parts": list(cfg.parts), "seed": cfg.seed},
@@ -204,9 +204,9 @@ def _throughput(cfg: Config, gl_methods: list[GLMethod]) -> dict[str, Any]:
                 base["vertex_lights_per_s"]["median"]
             row["scenes_ratio_to_float64"] = row["scenes_per_s"]["median"] / base["scenes_per_s"]["median"]
     log(f"  throughput: {time.perf_counter() - start:.1f} s")
-    return {"large_scene": f"conformance.measure.oracle_speed.benchmark_scene(8, {cfg.large_vertices}) "
+    return {"large_scene": f"conformance.measure.workloads.benchmark_scene(8, {cfg.large_vertices}) "
                            f"(mpmath: {cfg.reference_vertices} vertices)",
-            "small_scenes": f"{cfg.small_scenes} x conformance.measure.probe_speed.small_scene (1 light, 3 vertices)",
+            "small_scenes": f"{cfg.small_scenes} x conformance.measure.workloads.small_scene (1 light, 3 vertices)",
             "repeat": cfg.repeat, "methods": rows}
 
 

@@ -1,5 +1,5 @@
 """Throughput of every method, measured in one run: vertex-lights per second on one large scene (8 attenuated
-spot lights, ``conformance.measure.oracle_speed.benchmark_scene``) and scenes per second end to end on small scenes.
+spot lights, ``workloads.benchmark_scene``) and scenes per second end to end on small scenes.
 
 Machines here are noisy, so each figure is the median of ``repeat`` runs with its min..max, and the table's
 headline is each method's ratio to the float64 oracle measured in the same run. GL methods are timed from
@@ -15,8 +15,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from conformance.measure.methods import GLMethod, ModelMethod
-from conformance.measure.oracle_speed import benchmark_scene, timed_runs
-from conformance.measure.probe_speed import small_scene
+from conformance.measure.workloads import benchmark_scene, small_scene, timed_runs
 from oracle.scene import Scene
 
 __all__ = ["measure_gl", "measure_model", "timed_runs"]

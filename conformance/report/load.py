@@ -34,6 +34,8 @@ class RunData:
     runs: list[dict[str, Any]] = field(default_factory=list)  # "run" records: GL strings, host, libraries
     cases: list[dict[str, Any]] = field(default_factory=list)
     torn_lines: int = 0  # torn last lines skipped (a killed run)
+    # how often, and for how long, the run rewrote its report as it went (summed over worker processes)
+    report_rewrites: dict[str, float] = field(default_factory=lambda: {"count": 0, "seconds": 0.0})
     sources: list[str] = field(default_factory=list)
 
     @property
@@ -44,7 +46,7 @@ class RunData:
 def _check_case(record: Any, where: str) -> None:
     if not isinstance(record, dict):
         raise ReportInputError(f"{where}: not a litmus results record (a JSON object was expected)")
-    if record.get("type") == "run":
+    if record.get("type") in ("run", "report_rewrites"):
         return
     missing = [k for k in CASE_FIELDS if k not in record]
     if record.get("type") != "case" or missing:
@@ -75,7 +77,11 @@ def _read_jsonl(path: Path, data: RunData) -> None:
             raise ReportInputError(f"{path}, line {number}: torn or invalid JSON ({exc.msg}) before the last "
                                    "line; only the last line of a killed run may be incomplete") from None
         _check_case(record, f"{path}, line {number}")
-        (data.runs if record.get("type") == "run" else data.cases).append(record)
+        if record.get("type") == "report_rewrites":
+            for key in data.report_rewrites:
+                data.report_rewrites[key] += float(record.get(key) or 0.0)
+        else:
+            (data.runs if record.get("type") == "run" else data.cases).append(record)
     data.sources.append(str(path))
 
 

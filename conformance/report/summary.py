@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from conformance.vocabulary import PIXEL_COUNT_FRACTION, Status
 from conformance.vocabulary import TOLERANCE_FLOOR as FLOOR
-from conformance.vocabulary import Status
 
 PROBLEM_STATUSES = ("crash", "timeout", "gl-error")
 
@@ -121,7 +121,7 @@ def rule_numbers(case: dict[str, Any]) -> list[str]:
 
 def pixel_rule_numbers(px: dict[str, Any], worst: dict[str, Any] | None) -> list[str]:
     """The pixel rule's two limits with this image's numbers, recomputed from the stored judged values."""
-    from conformance.judge import PIXEL_COUNT_FRACTION
+
     from conformance.report.images import ratio_image
 
     ratio = ratio_image(px)
