@@ -124,3 +124,29 @@ def test_bench_rejects_bad_options(capsys: pytest.CaptureFixture[str]) -> None:
     assert "nosuch" in capsys.readouterr().err
     assert main(["bench", "--chart", "x.pdf"]) == 2
     assert ".svg or .png" in capsys.readouterr().err
+
+
+def test_bench_probes_measures_each_probe_and_the_boundary(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["bench", "probes", "--backend", "oracle", "--small", "8", "--large", "300", "--probe", "point",
+                 "image"]) == 0
+    out = capsys.readouterr().out
+    rows = [line.split() for line in out.splitlines() if line.startswith("oracle ") and "in process" not in line]
+    assert sorted((r[1], " ".join(r[2:-3])) for r in rows) == sorted(
+        (probe, kind) for probe in ("point", "image")
+        for kind in ("small, batched", "small, 1 per call", "large (300 v, 8 lights)"))
+    for r in rows:
+        assert float(r[-3]) > 0 and float(r[-2]) > 0 and float(r[-1]) >= 0.5  # scenes/s, vertex-lights/s, ratio
+
+
+def test_bench_oracle_accuracy_prints_a_row_per_region_and_checks_the_bound(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["bench", "oracle-accuracy", "--cases", "3", "--regions", "grazing,spot_edge"]) == 0
+    out = capsys.readouterr().out
+    rows = {line.split()[0]: line.split() for line in out.splitlines()[2:] if line.split()
+            and line.split()[0] in ("grazing", "spot_edge")}
+    assert set(rows) == {"grazing", "spot_edge"}
+    for r in rows.values():
+        assert int(r[1]) == 3 and int(r[8]) == 0  # 3 cases drawn, no channel beyond max(4 ulp, bound)
+    assert "reference throughput" in out
+    assert main(["bench", "oracle-accuracy", "--regions", "nowhere"]) == 2
+    assert "--regions: unknown region(s) nowhere" in capsys.readouterr().err

@@ -380,3 +380,16 @@ def test_failures_beyond_the_cap_are_listed_not_rendered(runs: dict[str, Path], 
     listed = page.find("table", cls="more").find_all("tr", data_status=True)
     assert len(listed) == len(failing) - 1
     assert all(r.find("a").attrs["href"].startswith("../scenes/") for r in listed)
+
+
+def test_report_rewrite_cost_is_read_from_the_results_and_summed_over_workers(tmp_path: Path) -> None:
+    from conformance.report import load_run
+
+    case = {"type": "case", "feature": "diffuse", "test": "t", "probe": "point", "status": "pass"}
+    (tmp_path / "results-gw0.jsonl").write_text(json.dumps(case) + "\n" + json.dumps(
+        {"type": "report_rewrites", "count": 2, "seconds": 0.5}) + "\n")
+    (tmp_path / "results-gw1.jsonl").write_text(json.dumps({"type": "report_rewrites", "count": 3, "seconds": 1.25})
+                                                + "\n")
+    data = load_run(tmp_path)
+    assert data.report_rewrites == {"count": 5, "seconds": 1.75}
+    assert len(data.cases) == 1  # the cost is no case

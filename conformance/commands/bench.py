@@ -80,6 +80,7 @@ def probe_speed_command(args: argparse.Namespace) -> int:
 
 def oracle_accuracy_command(args: argparse.Namespace) -> int:
     from conformance.measure import oracle_accuracy as oa
+    from oracle.reference import reference_throughput
 
     regions = [r.strip() for r in args.regions.split(",") if r.strip()] or list(oa.REGIONS)
     unknown = [r for r in regions if r not in oa.REGIONS]
@@ -103,7 +104,7 @@ def oracle_accuracy_command(args: argparse.Namespace) -> int:
               f"{r['p99_ulp']:>8.3g} {r['within_4']:>8.2%} {r['max_ratio']:>13.3g} "
               f"{r['violations']:>10} {r['overflow']:>8}"
               f"   ({time.perf_counter() - start:.0f} s)", flush=True)
-    print(f"reference throughput: {oa.reference_throughput():.0f} vertex-lights/s (8 spot lights, 50 digits)")
+    print(f"reference throughput: {reference_throughput():.0f} vertex-lights/s (8 spot lights, 50 digits)")
     return 1 if failed else 0
 
 

@@ -30,13 +30,11 @@ def add_subcommand(sub: Any) -> None:
     p.set_defaults(func=run_command)
 
 
-def _features(text: str) -> list[str]:
-    names = [f.strip() for f in text.split(",") if f.strip()]
+def _unknown_features(names: list[str]) -> str:
+    """The usage error for names that are no feature, or "" when every name is one."""
     unknown = [f for f in names if f not in FEATURES]
-    if unknown:
-        raise SystemExit(f"litmus run: --features: unknown feature(s) {', '.join(unknown)}; "
-                         f"known: {', '.join(FEATURES)}")
-    return names
+    return f"litmus run: --features: unknown feature(s) {', '.join(unknown)}; known: {', '.join(FEATURES)}" \
+        if unknown else ""
 
 
 def run_command(args: argparse.Namespace) -> int:
@@ -44,7 +42,10 @@ def run_command(args: argparse.Namespace) -> int:
 
     import pytest
 
-    features = _features(args.features)
+    features = [f.strip() for f in args.features.split(",") if f.strip()]
+    if problem := _unknown_features(features):
+        print(problem, file=sys.stderr)
+        return 2
     stamp = time.strftime("%Y%m%d-%H%M%S")
     safe_backend = "".join(c if c.isalnum() or c in "-_." else "_" for c in args.backend)
     report_dir = Path(args.report or Path("reports") / f"{stamp}-{safe_backend}")

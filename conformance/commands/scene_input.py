@@ -6,7 +6,8 @@ import json
 import sys
 from pathlib import Path
 
-from oracle.scene import Problem, Scene, SceneError, scene_from_json
+from oracle.scene import Problem, Scene, SceneError
+from oracle.scene_json import scene_from_json
 
 
 def load_scene_file(path: str) -> Scene:

@@ -24,7 +24,7 @@ def shade_command(args: argparse.Namespace) -> int:
 
     from conformance.commands.scene_input import load_scene_file
     from oracle.lighting import shade
-    from oracle.scene import json_text
+    from oracle.scene_json import json_text
 
     scene = load_scene_file(args.scene)
     s = shade(scene, specular=args.specular, dtype=np.float32 if args.float32 else np.float64, terms=args.terms)

@@ -1,0 +1,33 @@
+"""The command line as a whole: every command is reachable, and usage errors exit 2 with one line."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from conformance.commands import build_parser, main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_every_command_is_in_the_parser() -> None:
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    assert set(sub.choices) == {"shade", "bench", "run", "report", "fixtures", "backends", "probe"}
+    bench = next(a for a in sub.choices["bench"]._actions if a.dest == "bench_target")
+    assert set(bench.choices) == {"oracle", "probes", "oracle-accuracy"}
+
+
+def test_python_dash_m_is_litmus() -> None:
+    proc = subprocess.run([sys.executable, "-m", "conformance.commands", "--help"], cwd=ROOT, capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 0 and "usage: litmus" in proc.stdout
+
+
+def test_unknown_feature_is_a_usage_error(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    assert main(["run", "--features", "diffuse,nope", "--report", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "--features: unknown feature(s) nope; known: emission" in err
+    assert not (tmp_path / "r").exists()  # nothing was started
