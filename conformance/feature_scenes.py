@@ -17,8 +17,9 @@ from dataclasses import replace
 import numpy as np
 from hypothesis import strategies as st
 
-from conformance.strategies import f32, rotation
-from oracle.examples import column_major, translation
+from conformance.strategies import f32
+from oracle.examples import translation
+from oracle.matrices import column_major, rotation
 from oracle.scene import (
     BLACK,
     ColorMaterial,
@@ -152,7 +153,8 @@ def specular_local_eye_half_angle() -> st.SearchStrategy[Scene]:
 
 def highlight_normals(scene: Scene) -> Scene:
     """Replace every normal by the unit half vector of light 0 at that vertex (n.h = 1)."""
-    from oracle.geometry import eye_light, matrix
+    from oracle.geometry import eye_light
+    from oracle.matrices import matrix
 
     el = eye_light(scene.lights[0])
     p = np.array([float(np.asarray(c)) for c in el.position])

@@ -27,7 +27,8 @@ from conformance.judge import (
     verdict_of_probe_status,
 )
 from conformance.vocabulary import VERTEX_PROBES, Status
-from oracle.scene import Scene, scene_to_json
+from oracle.scene import Scene
+from oracle.scene_json import scene_to_json
 
 CRASHES_BEFORE_GIVING_UP = 3
 MAX_FAILURE_RECORDS_PER_TEST = 12

@@ -23,8 +23,9 @@ import numpy as np
 from conformance.vocabulary import PIXEL_COUNT_FRACTION, Status
 from conformance.vocabulary import TOLERANCE_FLOOR as FLOOR
 from oracle.bounds import GL_SPEC
-from oracle.lighting import FaceShading, Shading, shade
+from oracle.lighting import shade
 from oracle.scene import Scene
+from oracle.shading import FaceShading, Shading
 
 MAX_MISMATCHES_KEPT = 16
 TOLERANCE_RULE = (

@@ -30,6 +30,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from hypothesis import strategies as st
 
+from oracle.matrices import column_major_float32, rotation
 from oracle.scene import (
     COLOR_CONTROLS,
     COLOR_MATERIAL_FACES,
@@ -59,7 +60,6 @@ __all__ = [
     "materials",
     "modelviews",
     "opposite_eye_scenes",
-    "rotation",
     "scenes",
     "spot_edge_scenes",
     "tiny_normal_scenes",
@@ -112,22 +112,6 @@ def _nonzero_vec3(lo: float = -10.0, hi: float = 10.0) -> st.SearchStrategy[tupl
 # matrices (GL's 16 numbers, column-major)
 
 
-def _to_gl(m: np.ndarray) -> Matrix:
-    """A 4x4 numpy matrix (m[row, col]) as glLoadMatrixf's column-major 16 float32 values."""
-    return tuple(_r32(x) for x in np.asarray(m, dtype=np.float64).T.reshape(16))
-
-
-def rotation(axis: Sequence[float], angle: float) -> np.ndarray:
-    """The 4x4 rotation by ``angle`` radians about ``axis`` (Rodrigues), as float64."""
-    a = np.asarray(axis, dtype=np.float64)
-    a = a / np.linalg.norm(a)
-    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-    r = np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * (k @ k)
-    m = np.eye(4)
-    m[:3, :3] = r
-    return m
-
-
 @st.composite
 def _rotations(draw: st.DrawFn) -> np.ndarray:
     axis = draw(_nonzero_vec3(-1.0, 1.0))
@@ -171,12 +155,12 @@ def _affine(draw: st.DrawFn, nearly_singular: bool) -> np.ndarray:
 def modelviews(nearly_singular: bool = True) -> st.SearchStrategy[Matrix]:
     """Identity (GL's default, shrunk toward), rotations, translations, non-uniform scale, nearly singular."""
     parts = [
-        st.builds(_to_gl, _rotations()),
-        st.builds(_to_gl, st.builds(_translate, *(f32(-10.0, 10.0),) * 3)),
-        st.builds(_to_gl, _affine(False)),
+        st.builds(column_major_float32, _rotations()),
+        st.builds(column_major_float32, st.builds(_translate, *(f32(-10.0, 10.0),) * 3)),
+        st.builds(column_major_float32, _affine(False)),
     ]
     if nearly_singular:
-        parts.append(st.builds(_to_gl, _affine(True)))
+        parts.append(st.builds(column_major_float32, _affine(True)))
     return _or_default(IDENTITY, st.one_of(*parts))
 
 
@@ -184,7 +168,7 @@ def modelviews(nearly_singular: bool = True) -> st.SearchStrategy[Matrix]:
 def _rigid_modelviews(draw: st.DrawFn) -> Matrix:
     """Rotation, uniform positive scale in [0.5, 2], translation to eye z in [-8, -4]: well conditioned."""
     m = draw(_rotations()) @ _scale(*(draw(f32(0.5, 2.0)),) * 3)
-    return _to_gl(_translate(*draw(_vec(-1.0, 1.0, 2)), draw(f32(-8.0, -4.0))) @ m)
+    return column_major_float32(_translate(*draw(_vec(-1.0, 1.0, 2)), draw(f32(-8.0, -4.0))) @ m)
 
 
 # --------------------------------------------------------------------------------------------------------
@@ -524,7 +508,8 @@ def tiny_normal_scenes(draw: st.DrawFn) -> Scene:
     s = draw(_or_default(1.0, f32(0.1, 10.0)))
     return _region_scene(
         draw, [Light(index=0, position=(*draw(_vec(-1.0, 1.0, 2)), 1.0, 0.0))], Vertices(pos, normals),
-        normalize=mode == "normalize", rescale_normal=mode == "rescale", modelview=_to_gl(_scale(s, s, s)))
+        normalize=mode == "normalize", rescale_normal=mode == "rescale",
+        modelview=column_major_float32(_scale(s, s, s)))
 
 
 @st.composite

@@ -1,16 +1,18 @@
 """Named example scenes: the lecture's lit-sphere sequence, built from the Red Book programs it follows.
 
-The lecture (shared seed, "Example: A lit sphere") shows five pictures: a 2D disk without lighting, a lit
-3D sphere, a shiny sphere, an emissive sphere, and a moving light. The numbers are the lecture's own
-(mat_amb_diff (0.1, 0.5, 0.8, 1), mat_specular white with shininess 5, mat_emission (0.3, 0.2, 0.2, 0))
-and the Red Book's light.c / movelight.c (light at (1, 1, 1, 0); a light at (0, 0, 1.5, 1) rotated about x
-under glTranslatef(0, 0, -5)).
+The lecture's "Example: A lit sphere" shows five pictures: a 2D disk without lighting, a lit 3D sphere, a
+shiny sphere, an emissive sphere, and a moving light. The numbers are the lecture's own (mat_amb_diff
+(0.1, 0.5, 0.8, 1), mat_specular white with shininess 5, mat_emission (0.3, 0.2, 0.2, 0)) and the Red Book's
+light.c / movelight.c (light at (1, 1, 1, 0); a light at (0, 0, 1.5, 1) rotated about x under
+glTranslatef(0, 0, -5)). ``translation`` and ``perspective`` are glTranslatef and gluPerspective as GL's 16
+column-major numbers.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from oracle.matrices import column_major, rotation_x
 from oracle.scene import Light, LightModel, Material, Materials, Matrix, Scene, Vertices
 
 BLUE = (0.1, 0.5, 0.8, 1.0)  # the lecture's mat_amb_diff
@@ -19,15 +21,6 @@ BLUE = (0.1, 0.5, 0.8, 1.0)  # the lecture's mat_amb_diff
 def translation(x: float, y: float, z: float) -> Matrix:
     """glTranslatef as 16 column-major numbers."""
     return (1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, x, y, z, 1.0)
-
-
-def rotation_x(degrees: float) -> np.ndarray:
-    c, s = np.cos(np.radians(degrees)), np.sin(np.radians(degrees))
-    return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1]], dtype=np.float64)
-
-
-def column_major(m: np.ndarray) -> Matrix:
-    return tuple(float(x) for x in np.asarray(m, dtype=np.float64).T.reshape(16))
 
 
 def perspective(fovy_degrees: float, aspect: float, near: float, far: float) -> Matrix:

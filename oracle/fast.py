@@ -1,32 +1,31 @@
-"""The oracle's fast path: the same float64 equation as lighting.py, compiled, vectorised over vertices.
+"""The oracle's fast path: ``lighting.shade(scene, terms=False)`` for float64 and GL's half vector, compiled.
 
-lighting.py evaluates the equation one light at a time over whole arrays, through tracked.py, keeping every
-term: general, but each of its ~60 operations per vertex-light is a numpy call writing an (N,) temporary.
-Here a numba kernel takes CHUNK vertices at a time (``parallel=True`` over chunks from PARALLEL_FROM
-vertices, a serial twin below; both call the same ``_chunk``), holds them structure-of-arrays in one
-scratch vector that stays in cache, and per light runs a few branch-free loops over the chunk (selects, not
-branches; the undefined-result kinds as integer bit masks) that LLVM vectorises: 4 float64 lanes with AVX2
-(tests/test_fast_oracle.py checks a loop over the math below compiles to ``<4 x double>``). It does the same
-operations in the same order as lighting.py, with the same stable formulas:
+It computes what the general path (lighting.py) computes without an error model: each face's primary and
+secondary colour, clamped and unclamped, and the per-vertex masks of undefined results. It does the same
+operations in the same order, with the same stable formulas:
 
 * ``(n.h)^s`` and the spot factor as ``exp(s * (log|n| + log1p(-|a - b|^2 / 2)))``;
-* ``cos(cutoff)`` as ``sin(90 - cutoff)`` (computed once per light, in Python, exactly as lighting.py does);
+* ``cos(cutoff)`` as ``sin(90 - cutoff)`` (once per light, in Python, exactly as lighting.py computes it);
 * normals by the cofactor matrix, |n| = 1 exactly under GL_NORMALIZE, unit vectors as ``v / |v|`` per
   component (three divisions, not a multiplication by ``1 / |v|``, which rounds differently).
 
-libm's scalar exp and log1p would stop the vectorisation (numba >= 0.62 has no SVML: llvmlite's LLVM lacks
-Intel's patch, so installing icc-rt changes nothing), so ``_exp`` and ``_log1p`` are fdlibm's (as musl has
-them) written out branch-free: within 1 ulp of the exact value, checked against mpmath in the tests. They are
-not libm's to the last bit, so results agree with lighting.py within 4 ulp of max(|value|, 1), no longer
-bit for bit. log|n| (once per vertex) stays libm's, as lighting.py's: ``s log|n|`` multiplies its last bit by
-up to 128, which for |n| > 1 would show as hundreds of ulp in the (then huge) unclamped colour.
-Where a power cannot change a result (the spot power outside the cone; the specular power where the term is
-gated off, ``n.VP < 0``, or scaled by 0, and ``|n| <= 1``) every lane still computes it, and 0 is used.
+Structure: a numba kernel takes CHUNK vertices at a time and holds them structure-of-arrays in one scratch
+vector that stays in cache; per light it runs a few branch-free loops over the chunk (selects, not branches;
+the undefined-result kinds as integer bit masks) that LLVM vectorises (tests/test_fast_oracle.py checks for
+``<4 x double>``). ``_kernel`` runs the chunks in parallel from PARALLEL_FROM vertices, its serial twin
+``_kernel_serial`` below that; both call the same ``_chunk``. ``_exp`` and ``_log1p`` are fdlibm's, written out
+branch-free (within 1 ulp), because a call to libm's scalar functions stops the vectorisation. log|n| (once
+per vertex) is libm's, as in lighting.py: ``s log|n|`` multiplies its last bit by up to 128.
 
-What it does not do, it declines (``shade_fast`` returns None and ``shade`` takes the general path): an
-error model, the per-term breakdown, float32, the Phong form, unlit scenes, numba missing, and scenes where
-some vertex lies exactly on a discontinuity (spot margin 0, or n.VP = 0 with a non-zero specular term), whose
-flags and two-sided envelopes only the general path builds.
+Skip rule: where a power cannot change a result (the spot power outside the cone; the specular power where
+the term is gated off, ``n.VP < 0``, or scaled by 0, and ``|n| <= 1``) every lane still computes it, and 0
+is used in its place.
+
+Contract: colours agree with the general path within 4 ulp of max(|value|, 1) (the last bits of exp and
+log1p), and the undefined masks are identical. What the kernel does not cover it declines (``shade_fast``
+returns None and ``shade`` takes the general path): an error model, the per-term breakdown, float32, the
+Phong form, unlit scenes, numba missing, and scenes where some vertex lies exactly on a discontinuity (spot
+margin 0, or n.VP = 0 with a non-zero specular term), whose flags and envelopes only the general path builds.
 """
 
 from __future__ import annotations
@@ -36,24 +35,17 @@ import types
 
 import numpy as np
 
-from oracle.geometry import cofactors3, eye_light, matrix, norm, unit
-from oracle.lighting import (
-    FACES,
-    GUARANTEED_RANGE,
-    FaceShading,
-    Shading,
-    _beyond_range,
-    _is_black,
-    _material_colors,
-)
+from oracle.geometry import cofactors3, eye_light, norm, unit
+from oracle.matrices import matrix
 from oracle.scene import Scene
+from oracle.shading import FACES, GUARANTEED_RANGE, FaceShading, Shading, beyond_range, is_black, material_colors
 
 try:  # numba is a dependency, but the oracle must still work (through the general path) without it
     import numba
 except ImportError:  # then available() is False (tests/test_fast_oracle.py hides numba the same way)
     numba = None
 
-# undefined-result kinds, one bit each in the kernel's per-vertex mask (names as lighting.py's Shading.undefined)
+# undefined-result kinds, one bit each in the kernel's per-vertex mask (the names of Shading.undefined)
 UNDEFINED_BITS = ("vertex_eye_w_zero", "zero_normal", "beyond_float_range", "light_at_vertex",
                   "infinite_attenuation", "degenerate_half", "eye_at_vertex")
 _W_ZERO, _ZERO_NORMAL, _BEYOND, _AT_VERTEX, _INF_ATT, _DEG_HALF, _EYE_AT = (1 << k for k in range(7))
@@ -103,7 +95,7 @@ else:  # never called without numba (available() is False); pure-Python stand-in
 
 
 # exp and log1p written out (fdlibm's e_exp.c and s_log1p.c as musl has them, with selects for branches) so that
-# LLVM can vectorise the loops that call them: libm's scalar calls stop it, and numba no longer has SVML
+# LLVM can vectorise the loops that call them: a call to libm's scalar functions stops it
 _SHIFT = 6755399441055744.0  # 1.5 * 2^52: x + _SHIFT rounds x to an integer, found in the low bits
 _INV_LN2 = 1.44269504088896338700e+00
 _LN2_HI, _LN2_LO = 6.93147180369123816490e-01, 1.90821492927058770002e-10
@@ -481,7 +473,7 @@ def shade_fast(scene: Scene) -> Shading | None:
     lights = scene.enabled_lights
     two_side = scene.light_model.two_side
     faces = FACES if two_side else ("front",)
-    colors = [_material_colors(scene, face, np.float64) for face in faces]
+    colors = [material_colors(scene, face, np.float64) for face in faces]
     ct, normal_mode, normal_flip, normal_scale, singular = _normal_transform(scene)
     constant_undefined: dict[str, bool] = {"singular_modelview": singular}
 
@@ -494,7 +486,7 @@ def shade_fast(scene: Scene) -> Shading | None:
         if el.directional:
             to_light, zero = unit(tuple(el.position[:3]))
             constant_undefined["beyond_float_range"] = constant_undefined.get("beyond_float_range", False) \
-                or bool(_beyond_range(el.position[:3]))
+                or bool(beyond_range(el.position[:3]))
             f[0] = 1
             v[:3] = [_scalar(x) for x in to_light]
             constant_undefined["zero_light_direction"] = constant_undefined.get("zero_light_direction", False) \
@@ -510,12 +502,12 @@ def shade_fast(scene: Scene) -> Shading | None:
             constant_undefined["zero_spot_direction"] = constant_undefined.get("zero_spot_direction", False) \
                 or bool(zero_dir)
             constant_undefined["beyond_float_range"] = constant_undefined.get("beyond_float_range", False) \
-                or bool(_beyond_range(el.spot_direction))
+                or bool(beyond_range(el.spot_direction))
             f[2] = 1
             v[6:9] = [_scalar(x) for x in s_hat]
             v[9] = float(light.spot_exponent)
             v[10] = np.float64(np.sin(np.deg2rad(90.0 - float(light.spot_cutoff))))
-        black = [_is_black(c.specular * np.asarray(light.specular[:3])) for c in colors]
+        black = [is_black(c.specular * np.asarray(light.specular[:3])) for c in colors]
         needs_specular = not all(black)
         f[3] = needs_specular or any(c.shininess > 0.0 for c in colors)
         f[4] = needs_specular

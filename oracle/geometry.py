@@ -12,14 +12,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from oracle import tracked as t
+from oracle.matrices import matrix
 from oracle.scene import Light, Scene
 
 Vec = tuple[t.Value, t.Value, t.Value]
-
-
-def matrix(m16: Sequence[float]) -> np.ndarray:
-    """A 4x4 matrix (row-major indexing, m[row, col]) from GL's 16 column-major numbers."""
-    return np.asarray(m16, dtype=np.float64).reshape(4, 4).T
 
 
 def transform4(m: np.ndarray, p: Sequence[t.Value], model: t.ErrorModel | None, dtype: type) -> list[t.Value]:

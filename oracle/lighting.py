@@ -27,112 +27,29 @@ separately and their envelope is the whole [0, 1].
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from oracle import tracked as t
+from oracle.float32 import float32_scene
 from oracle.geometry import EyeGeometry, Vec, eye_geometry, eye_light, unit
-from oracle.scene import Light, Material, Scene, check_gl_ranges, effective_material, float32_scene
+from oracle.gl_ranges import check_gl_ranges
+from oracle.scene import Light, Scene
+from oracle.shading import (
+    FACES,
+    GUARANTEED_RANGE,
+    FaceShading,
+    MaterialColors,
+    Shading,
+    Terms,
+    any_mask,
+    beyond_range,
+    is_black,
+    material_colors,
+)
 
 SPECULAR_FORMS = ("blinn", "phong")  # GL's half vector, and the lecture's reflection vector (R.V)^n
-DISCONTINUITY_FLAGS = ("spot_edge", "specular_gate")
-# GL 2.1 section 2.1.1 only requires magnitudes up to 2^32 to be representable: where an intermediate of the
-# equation leaves [2^-32, 2^32] (an unnormalised normal raised to shininess 128, a light almost at the vertex
-# with no constant attenuation, a normal of length 1e-30 under GL_NORMALIZE) an implementation may overflow
-# or underflow, and the result is undefined.
-GUARANTEED_RANGE = 2.0**32
-FACES = ("front", "back")
-
-
-@dataclass(frozen=True)
-class Terms:
-    """The unclamped pieces of one face's colour, RGB only. L is the number of enabled lights."""
-
-    emission: np.ndarray  # (N, 3) e_cm
-    scene_ambient: np.ndarray  # (N, 3) a_cm * a_cs
-    ambient: np.ndarray  # (L, N, 3) a_cm * a_cli, before attenuation and spot
-    diffuse: np.ndarray  # (L, N, 3) (n (.) VP_i) d_cm * d_cli
-    specular: np.ndarray  # (L, N, 3) f_i (n (.) h_i)^s s_cm * s_cli
-    attenuation: np.ndarray  # (L, N)
-    spot: np.ndarray  # (L, N)
-    n_dot_vp: np.ndarray  # (L, N) before max(., 0)
-    n_dot_h: np.ndarray  # (L, N) before max(., 0) (R.V for the Phong form)
-
-
-@dataclass(frozen=True)
-class FaceShading:
-    """One face's colours, (N, 4) each: clamped, unclamped, error bound, and the envelope over edge cases."""
-
-    primary: np.ndarray
-    secondary: np.ndarray
-    primary_unclamped: np.ndarray
-    secondary_unclamped: np.ndarray
-    primary_error: np.ndarray  # bound on |primary - exact| under the error model (0 without one)
-    secondary_error: np.ndarray
-    primary_lo: np.ndarray  # lowest / highest value over both sides of every flagged discontinuity
-    primary_hi: np.ndarray
-    secondary_lo: np.ndarray
-    secondary_hi: np.ndarray
-    terms: Terms | None  # None from ``shade(..., terms=False)``
-
-
-@dataclass(frozen=True)
-class Shading:
-    front: FaceShading
-    back: FaceShading  # the same object as front without two-sided lighting
-    light_indices: tuple[int, ...]  # order of the L axis in Terms
-    flags: dict[str, np.ndarray] = field(default_factory=dict)  # name -> (N,) bool, see DISCONTINUITY_FLAGS
-    undefined: dict[str, np.ndarray] = field(default_factory=dict)  # name -> (N,) bool
-
-    @property
-    def ambiguous(self) -> np.ndarray:
-        """Vertices near a discontinuity: either side's value is correct."""
-        return _any(self.flags, len(self.front.primary))
-
-    @property
-    def undefined_any(self) -> np.ndarray:
-        """Vertices whose result the spec leaves undefined."""
-        return _any(self.undefined, len(self.front.primary))
-
-    def face(self, name: str) -> FaceShading:
-        return self.front if name == "front" else self.back
-
-
-def _any(masks: dict[str, np.ndarray], n: int) -> np.ndarray:
-    out = np.zeros(n, dtype=bool)
-    for mask in masks.values():
-        out |= mask
-    return out
-
-
-@dataclass
-class _Colors:
-    """One face's material colours after glColorMaterial: (3,) constants or (N, 3) per-vertex, and alpha."""
-
-    emission: np.ndarray
-    ambient: np.ndarray
-    diffuse: np.ndarray
-    specular: np.ndarray
-    alpha: np.ndarray  # d_cm's alpha, () or (N,)
-    shininess: float
-
-
-def _material_colors(scene: Scene, face: str, dtype: type) -> _Colors:
-    mat: Material = effective_material(scene, face)
-    color = scene.vertices.color.astype(dtype)
-    cm = scene.color_material
-
-    def prop(name: str) -> np.ndarray:
-        return color if cm.tracks(face, name) else np.asarray(getattr(mat, name), dtype=dtype)
-
-    diffuse = prop("diffuse")
-    return _Colors(prop("emission")[..., :3], prop("ambient")[..., :3], diffuse[..., :3], prop("specular")[..., :3],
-                   diffuse[..., 3], float(mat.shininess))
-
-
-def _is_black(c: np.ndarray) -> bool:
-    return not np.any(c)
 
 
 def _pow_cos(a_minus_b: Vec, scale: t.Value, exponent: float) -> tuple[t.Value, t.Value]:
@@ -180,12 +97,6 @@ class _LightGeometry:
     undefined: dict[str, np.ndarray]
 
 
-def _beyond_range(v: Vec) -> np.ndarray:
-    """Where a vector to be normalised is non-zero but its length is outside [2^-32, 2^32] (spec 2.1.1)."""
-    squared = t.value(t.dot3(tuple(v), tuple(v)))
-    return (squared > 0.0) & ((squared < GUARANTEED_RANGE**-2) | (squared > GUARANTEED_RANGE**2))
-
-
 def _light_geometry(light: Light, geo: EyeGeometry, eye_dir: Vec, n: int, specular: bool, half_matters: bool,
                     model: t.ErrorModel | None, dtype: type) -> _LightGeometry:
     el = eye_light(light, model, dtype)
@@ -193,7 +104,7 @@ def _light_geometry(light: Light, geo: EyeGeometry, eye_dir: Vec, n: int, specul
     if el.directional:
         to_light, zero = unit(tuple(el.position[:3]))
         undefined["zero_light_direction"] = np.broadcast_to(zero, (n,)).copy()
-        undefined["beyond_float_range"] = np.broadcast_to(_beyond_range(el.position[:3]), (n,)).copy()
+        undefined["beyond_float_range"] = np.broadcast_to(beyond_range(el.position[:3]), (n,)).copy()
         attenuation: t.Value = 1.0
     else:
         w = el.position[3]
@@ -201,7 +112,7 @@ def _light_geometry(light: Light, geo: EyeGeometry, eye_dir: Vec, n: int, specul
         to_light, at_vertex = unit(vp)
         undefined["light_at_vertex"] = at_vertex
         # a light 1e-19 from the vertex: |VP|^2 = 1e-38 is below float32's normal range (llvmpipe flushes it)
-        undefined["beyond_float_range"] = np.broadcast_to(_beyond_range(vp), (n,)).copy()
+        undefined["beyond_float_range"] = np.broadcast_to(beyond_range(vp), (n,)).copy()
         if light.attenuation == (1.0, 0.0, 0.0):
             attenuation = 1.0
         else:
@@ -220,7 +131,7 @@ def _light_geometry(light: Light, geo: EyeGeometry, eye_dir: Vec, n: int, specul
         s_hat, zero_dir = unit(tuple(el.spot_direction))
         undefined["zero_spot_direction"] = np.broadcast_to(zero_dir, (n,)).copy()
         undefined["beyond_float_range"] = undefined.get("beyond_float_range", np.zeros(n, dtype=bool)) | \
-            _beyond_range(el.spot_direction)
+            beyond_range(el.spot_direction)
         # P_iV . s^ with P_iV = -VP_i: computed as 1 - |VP_i + s^|^2 / 2 (both unit)
         summed = tuple(to_light[k] + s_hat[k] for k in range(3))
         sdot, powered = _pow_cos(summed, 1.0, float(light.spot_exponent))
@@ -240,7 +151,7 @@ def _light_geometry(light: Light, geo: EyeGeometry, eye_dir: Vec, n: int, specul
 
 
 def _light_face(lg: _LightGeometry, light: Light, normal: Vec, normal_unit: Vec, normal_length: t.Value,
-                colors: _Colors, specular_form: str, model: t.ErrorModel | None,
+                colors: MaterialColors, specular_form: str, model: t.ErrorModel | None,
                 dtype: type) -> dict[str, t.Value | np.ndarray]:
     """One light's terms for one face (normal already negated for the back face)."""
     ndotl = t.dot3(normal, lg.to_light)
@@ -251,7 +162,7 @@ def _light_face(lg: _LightGeometry, light: Light, normal: Vec, normal_unit: Vec,
     diffuse = _col(t.maximum0(ndotl)) * d_prod
     n = len(gate)
     zeros = np.zeros(n, dtype=dtype)
-    if _is_black(t.value(s_prod)):
+    if is_black(t.value(s_prod)):
         beyond = np.zeros(n, dtype=bool)
         if colors.shininess > 0.0 and lg.half is not lg.eye_dir:
             # the term is 0 * (n.h)^s, but (n.h)^s itself may be beyond GL's range (an unnormalised normal
@@ -291,7 +202,7 @@ def _col(x: t.Value) -> t.Value:
     return np.asarray(x)[..., None]
 
 
-def _shade_face(scene: Scene, face: str, colors: _Colors, geo: EyeGeometry,
+def _shade_face(scene: Scene, face: str, colors: MaterialColors, geo: EyeGeometry,
                 lights: list[tuple[Light, _LightGeometry]], specular_form: str, model: t.ErrorModel | None,
                 dtype: type, undefined: np.ndarray) -> tuple[FaceShading, np.ndarray]:
     n = len(scene.vertices)
@@ -417,6 +328,8 @@ def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
     if not scene.lighting:
         return _unlit(scene, dtype)
     if not terms and error_model is None and dtype is np.float64 and specular == "blinn":
+        # imported on first use: ``import oracle`` stays free of numba, and fast.py's numeric literals stay out
+        # of the pool of source constants hypothesis draws from until a fast-path call loads them
         from oracle.fast import shade_fast
 
         fast = shade_fast(scene)
@@ -426,7 +339,7 @@ def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
     geo = eye_geometry(scene, error_model, dtype)
     lights = scene.enabled_lights
     faces = FACES if scene.light_model.two_side else ("front",)
-    colors = {face: _material_colors(scene, face, dtype) for face in faces}
+    colors = {face: material_colors(scene, face, dtype) for face in faces}
     if scene.light_model.local_viewer:
         eye_dir, eye_at_vertex = unit(tuple(-c for c in geo.vertex))
     else:
@@ -435,7 +348,7 @@ def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
     undefined = dict(geo.undefined)
     light_geo = []
     for light in lights:
-        needs_specular = any(not _is_black(colors[f].specular * np.asarray(light.specular[:3])) for f in faces)
+        needs_specular = any(not is_black(colors[f].specular * np.asarray(light.specular[:3])) for f in faces)
         # the half vector is also wanted for the range check of (n.h)^s where the specular colour is black
         wants_half = specular == "blinn" and (needs_specular or any(colors[f].shininess > 0.0 for f in faces))
         lg = _light_geometry(light, geo, eye_dir, n, wants_half, needs_specular, error_model, dtype)
@@ -444,7 +357,7 @@ def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
         light_geo.append((light, lg))
         for name, mask in lg.undefined.items():
             undefined[name] = undefined.get(name, np.zeros(n, dtype=bool)) | mask
-    undefined_mask = _any(undefined, n)
+    undefined_mask = any_mask(undefined, n)
     shaded = {}
     gate_edge = np.zeros(n, dtype=bool)
     for face in faces:
@@ -453,7 +366,7 @@ def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
         gate_edge |= edge
         if beyond.any():
             undefined["beyond_float_range"] = undefined.get("beyond_float_range", np.zeros(n, dtype=bool)) | beyond
-    undefined_mask = _any(undefined, n)
+    undefined_mask = any_mask(undefined, n)
     spot_edge = np.zeros(n, dtype=bool)
     for _, lg in light_geo:
         spot_edge |= lg.spot_edge

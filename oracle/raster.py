@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from oracle.geometry import matrix
+from oracle.matrices import matrix
 from oracle.scene import Scene
 
 

@@ -3,9 +3,9 @@
 This module does not import ``oracle.lighting``, ``oracle.geometry`` or ``oracle.tracked``: it is a second
 implementation written straight from the spec, one vertex and one light at a time, in plain scalar code at
 ``digits`` significant decimal digits (50 by default), so that a float64 result can be measured against it in
-units in the last place. It shares only the data model (``oracle.scene``) and ``float32_scene``: rounding
-GL's inputs to float32 is part of the setup, not of the equation, and both implementations start from the
-same float32 numbers (each converts exactly to an mpf).
+units in the last place. It shares only the data model (``oracle.scene``, ``oracle.gl_ranges``) and
+``oracle.float32``: rounding GL's inputs to float32 is part of the setup, not of the equation, and both
+implementations start from the same float32 numbers (each converts exactly to an mpf).
 
 For each vertex, with ``u (.) v = max(u.v, 0)``::
 
@@ -23,7 +23,7 @@ How this implementation decides what the spec leaves open (see also ``UNDEFINED`
   with spot exponent 0, a spot factor ``0^0 = 1`` for the whole back half-space; Mesa and the float64 oracle
   both treat it as outside). Inside the cone the factor is ``max(P_iV . s^, 0) ^ s_rl``.
 * ``0^0 = 1`` (spec 2.1.1) for both exponents.
-* The alpha of c_sec is 1 (DESIGN.md); the colour sum (3.11) uses only its RGB.
+* The alpha of c_sec is 1 (docs/oracle-numerics.md); the colour sum (3.11) uses only its RGB.
 * The specular ``f_i`` gate is ``n . VP_i > 0``. The Phong variant uses ``R = 2 (n.VP_i) n - VP_i`` with the
   transformed (not renormalised) n, V = unit vector to the eye (local viewer) or (0, 0, 1), the same gate.
 * GL_RESCALE_NORMAL: ``f = 1 / sqrt(m31^2 + m32^2 + m33^2)`` with m the inverse of the modelview's upper 3x3
@@ -43,16 +43,9 @@ import mpmath
 import numpy as np
 from mpmath import mp, mpf
 
-from oracle.scene import (
-    Light,
-    LightModel,
-    Material,
-    Materials,
-    Scene,
-    check_gl_ranges,
-    effective_material,
-    float32_scene,
-)
+from oracle.float32 import float32_scene
+from oracle.gl_ranges import check_gl_ranges
+from oracle.scene import Light, LightModel, Material, Materials, Scene, effective_material
 
 __all__ = ["UNDEFINED", "ReferenceFace", "ReferenceShading", "reference_shade", "reference_throughput"]
 

@@ -1,24 +1,21 @@
 """The scene: every piece of GL state that fixed-function lighting reads, as frozen plain data.
 
 A Scene knows no GL enum and no GL call. It carries GL's defaults (GL 2.1, table 2.10), so that a scene
-states only what differs from them, and it has two separate sets of rules:
+states only what differs from them. Building one checks the format's own rules (``structure_problems``: wrong
+shapes, unknown names, non-finite numbers, arrays of different lengths) and raises SceneError listing every
+problem found.
 
-* ``structure_problems``: what the scene format itself rejects (wrong shapes, unknown names, non-finite
-  numbers, arrays of different lengths). These are checked when a Scene is built or read, always.
-* ``gl_range_problems``: what GL rejects with GL_INVALID_VALUE / GL_INVALID_ENUM (shininess outside
-  [0, 128], a cutoff of 95, a negative attenuation, light index >= GL_MAX_LIGHTS). A Scene may break these
-  on purpose (the conformance suite must send such state to GL to test its errors); the JSON reader and the
-  oracle refuse them unless asked not to.
-
-The JSON form uses GL's names in lower case without ``GL_`` and omits every value equal to its default.
+What GL itself rejects with GL_INVALID_VALUE / GL_INVALID_ENUM is a separate set of rules, in
+``oracle.gl_ranges``: a Scene may break those on purpose (the conformance suite must send such state to GL to
+test its errors). The JSON form is in ``oracle.scene_json``, the float32 rounding GL applies on input in
+``oracle.float32``.
 """
 
 from __future__ import annotations
 
-import json
 import math
-from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field, fields, replace
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -53,16 +50,11 @@ PRIMITIVES: dict[str, tuple[int, int]] = {
     "quad_strip": (4, 2),
     "polygon": (3, 1),
 }
-# GL's spelling of values that the format writes shorter; accepted on reading.
-_ALIASES = {"single_color": "single", "separate_specular_color": "separate_specular"}
-
-SHININESS_RANGE = (0.0, 128.0)
-SPOT_EXPONENT_RANGE = (0.0, 128.0)
 
 
 @dataclass(frozen=True)
 class Problem:
-    """One thing wrong with a scene: where, what was there, and what is allowed."""
+    """One thing wrong with a scene: where, the value found there, and what is allowed."""
 
     path: str
     value: Any
@@ -282,7 +274,7 @@ class Scene:
 
 
 # ----------------------------------------------------------------------------------------------------------
-# Rules
+# The format's rules (GL's value ranges are in oracle.gl_ranges)
 
 
 def _is_number(x: Any) -> bool:
@@ -411,256 +403,3 @@ def structure_problems(scene: Scene) -> list[Problem]:
             out.append(Problem("vertices", f"{n} vertices",
                                f"{scene.primitive} needs at least {least} vertices, a multiple of {multiple}"))
     return out
-
-
-def gl_range_problems(scene: Scene, max_lights: int = MAX_LIGHTS) -> list[Problem]:
-    """What GL itself rejects (GL_INVALID_VALUE, or GL_INVALID_ENUM for a light beyond GL_MAX_LIGHTS)."""
-    out: list[Problem] = []
-    for k, light in enumerate(scene.lights):
-        p = f"lights[{k}]"
-        if light.index >= max_lights:
-            out.append(Problem(f"{p}.index", light.index, f"must be < GL_MAX_LIGHTS ({max_lights})"))
-        if not SPOT_EXPONENT_RANGE[0] <= light.spot_exponent <= SPOT_EXPONENT_RANGE[1]:
-            out.append(Problem(f"{p}.spot_exponent", light.spot_exponent, "must be in [0, 128]"))
-        if not (0.0 <= light.spot_cutoff <= 90.0 or light.spot_cutoff == 180.0):
-            out.append(Problem(f"{p}.spot_cutoff", light.spot_cutoff, "must be in [0, 90] or exactly 180"))
-        for name in ("constant_attenuation", "linear_attenuation", "quadratic_attenuation"):
-            if getattr(light, name) < 0.0:
-                out.append(Problem(f"{p}.{name}", getattr(light, name), "must be >= 0"))
-    for face in ("front", "back"):
-        s = getattr(scene.material, face).shininess
-        if not SHININESS_RANGE[0] <= s <= SHININESS_RANGE[1]:
-            out.append(Problem(f"material.{face}.shininess", s, "must be in [0, 128]"))
-    if len(scene.viewport) == 4 and (scene.viewport[2] < 0 or scene.viewport[3] < 0):
-        out.append(Problem("viewport", list(scene.viewport), "width and height must be >= 0"))
-    return out
-
-
-def check_gl_ranges(scene: Scene, max_lights: int = MAX_LIGHTS) -> None:
-    """Raise SceneError if GL would reject any of the scene's values."""
-    problems = gl_range_problems(scene, max_lights)
-    if problems:
-        raise SceneError(problems)
-
-
-# ----------------------------------------------------------------------------------------------------------
-# JSON
-
-
-def _plain(value: Any) -> Any:
-    if isinstance(value, (tuple, list)):
-        return [_plain(x) for x in value]
-    if isinstance(value, (np.floating, float)):
-        return float(value)
-    if isinstance(value, (np.integer, int)) and not isinstance(value, bool):
-        return int(value)
-    return value
-
-
-def _diff_fields(obj: Any, default: Any, skip: tuple[str, ...] = ()) -> dict[str, Any]:
-    out = {}
-    for f in fields(obj):
-        if f.name in skip:
-            continue
-        value, base = getattr(obj, f.name), getattr(default, f.name)
-        if value != base:
-            out[f.name] = _plain(value)
-    return out
-
-
-def scene_to_json(scene: Scene) -> dict[str, Any]:
-    """The scene as a JSON-ready dict, every value equal to GL's default left out."""
-    out: dict[str, Any] = {"version": FORMAT_VERSION}
-    default = Scene()
-    if not scene.lighting:
-        out["lighting"] = False
-    if scene.lights:
-        lights = []
-        for light in scene.lights:
-            entry = {"index": int(light.index)}
-            entry.update(_diff_fields(light, Light(index=light.index), skip=("index",)))
-            lights.append(entry)
-        out["lights"] = lights
-    lm = _diff_fields(scene.light_model, LightModel())
-    if lm:
-        out["light_model"] = lm
-    mat = {face: _diff_fields(getattr(scene.material, face), Material()) for face in ("front", "back")}
-    mat = {k: v for k, v in mat.items() if v}
-    if mat:
-        out["material"] = mat
-    cm = _diff_fields(scene.color_material, ColorMaterial(), skip=("history",))
-    if scene.color_material.history:
-        cm["history"] = [{"face": st.face, "mode": st.mode, "color": _plain(st.color)}
-                         for st in scene.color_material.history]
-    if cm:
-        out["color_material"] = cm
-    for name in ("normalize", "rescale_normal", "modelview", "projection", "viewport", "shade_model",
-                 "front_face", "primitive"):
-        if getattr(scene, name) != getattr(default, name):
-            out[name] = _plain(getattr(scene, name))
-    v = scene.vertices
-    if len(v):
-        verts: dict[str, Any] = {"position": v.position.tolist()}
-        if not np.all(v.normal == DEFAULT_NORMAL):
-            verts["normal"] = v.normal.tolist()
-        if not np.all(v.color == DEFAULT_COLOR):
-            verts["color"] = v.color.tolist()
-        out["vertices"] = verts
-    return out
-
-
-class _Reader:
-    """Reads the JSON form, collecting problems with their paths instead of stopping at the first."""
-
-    def __init__(self) -> None:
-        self.problems: list[Problem] = []
-
-    def obj(self, path: str, value: Any, allowed: Iterable[str]) -> Mapping[str, Any]:
-        if not isinstance(value, Mapping):
-            self.problems.append(Problem(path or "scene", value, "must be a JSON object"))
-            return {}
-        allowed = tuple(allowed)
-        for key in value:
-            if key not in allowed:
-                where = f"{path}.{key}" if path else key
-                self.problems.append(Problem(where, value[key], "is not a known key; known: " + ", ".join(allowed)))
-        return value
-
-    def word(self, value: Any) -> Any:
-        return _ALIASES.get(value, value) if isinstance(value, str) else value
-
-    def dataclass(self, path: str, cls: type, value: Any, extra: Mapping[str, Any] | None = None) -> Any:
-        names = {f.name: f for f in fields(cls)}
-        data = self.obj(path, value, names)
-        kwargs: dict[str, Any] = dict(extra or {})
-        for key, raw in data.items():
-            if key not in names:
-                continue
-            item = raw
-            if isinstance(raw, list):
-                item = tuple(raw)
-            kwargs[key] = self.word(item)
-        return kwargs
-
-
-_TOP_KEYS = ("version", *tuple(f.name for f in fields(Scene)))
-
-
-def scene_from_json(data: Mapping[str, Any], *, gl_ranges: bool = True, max_lights: int = MAX_LIGHTS) -> Scene:
-    """Read a scene from its JSON form, defaults filled in.
-
-    Raises SceneError naming every bad field. With ``gl_ranges=False``, values GL would reject (a cutoff
-    of 95, shininess 200) are accepted, for tests of GL's own error handling.
-    """
-    r = _Reader()
-    top = r.obj("", data, _TOP_KEYS)
-    version = top.get("version", FORMAT_VERSION)
-    if version != FORMAT_VERSION:
-        raise SceneError([Problem("version", version, f"must be {FORMAT_VERSION} (the format this litmus reads)")])
-    kwargs: dict[str, Any] = {}
-    for key in ("lighting", "normalize", "rescale_normal", "shade_model", "front_face", "primitive"):
-        if key in top:
-            kwargs[key] = r.word(top[key])
-    for key in ("modelview", "projection", "viewport"):
-        if key in top:
-            kwargs[key] = tuple(top[key]) if isinstance(top[key], list) else top[key]
-    if "lights" in top:
-        if not isinstance(top["lights"], list):
-            r.problems.append(Problem("lights", top["lights"], "must be a list of light objects"))
-        else:
-            lights = []
-            for k, raw in enumerate(top["lights"]):
-                lk = r.dataclass(f"lights[{k}]", Light, raw)
-                try:
-                    lights.append(Light(**lk))
-                except TypeError as exc:  # pragma: no cover - guarded by obj()
-                    r.problems.append(Problem(f"lights[{k}]", raw, str(exc)))
-            kwargs["lights"] = tuple(lights)
-    if "light_model" in top:
-        kwargs["light_model"] = LightModel(**r.dataclass("light_model", LightModel, top["light_model"]))
-    if "material" in top:
-        mats = r.obj("material", top["material"], ("front", "back"))
-        kwargs["material"] = Materials(**{
-            face: Material(**r.dataclass(f"material.{face}", Material, mats[face])) for face in mats
-            if face in ("front", "back")
-        })
-    if "color_material" in top:
-        cm_kwargs = r.dataclass("color_material", ColorMaterial, top["color_material"])
-        if "history" in cm_kwargs:
-            raw = cm_kwargs["history"]
-            if not isinstance(raw, tuple):
-                r.problems.append(Problem("color_material.history", raw, "must be a list of {face, mode, color}"))
-                raw = ()
-            cm_kwargs["history"] = tuple(
-                ColorMaterialStage(**r.dataclass(f"color_material.history[{k}]", ColorMaterialStage, stage))
-                for k, stage in enumerate(raw))
-        kwargs["color_material"] = ColorMaterial(**cm_kwargs)
-    if "vertices" in top:
-        verts = r.obj("vertices", top["vertices"], ("position", "normal", "color"))
-        try:
-            kwargs["vertices"] = Vertices(verts.get("position", ()), verts.get("normal"), verts.get("color"))
-        except (ValueError, TypeError) as exc:
-            r.problems.append(Problem("vertices", "...", f"must be rectangular lists of numbers ({exc})"))
-    if r.problems:
-        raise SceneError(r.problems)
-    scene = Scene(**kwargs)  # raises SceneError with the structure problems
-    if gl_ranges:
-        check_gl_ranges(scene, max_lights)
-    return scene
-
-
-# ----------------------------------------------------------------------------------------------------------
-# What GL receives
-
-
-def _f32(value: Any) -> Any:
-    if isinstance(value, tuple):
-        return tuple(float(np.float32(x)) for x in value)
-    return float(np.float32(value))
-
-
-def _f32_fields(obj: Any, names: Iterable[str]) -> Any:
-    return replace(obj, **{name: _f32(getattr(obj, name)) for name in names})
-
-
-def float32_scene(scene: Scene) -> Scene:
-    """The scene as GL receives it through the ``f``/``fv`` entry points: every number rounded to float32."""
-    colors = ("ambient", "diffuse", "specular")
-    lights = tuple(
-        _f32_fields(light, (*colors, "position", "spot_direction", "spot_exponent", "spot_cutoff",
-                            "constant_attenuation", "linear_attenuation", "quadratic_attenuation", "modelview"))
-        for light in scene.lights
-    )
-    mat = ("ambient", "diffuse", "specular", "emission", "shininess")
-    v = scene.vertices
-    history = tuple(_f32_fields(stage, ("color",)) for stage in scene.color_material.history)
-    return replace(
-        scene,
-        lights=lights,
-        light_model=_f32_fields(scene.light_model, ("ambient",)),
-        color_material=replace(scene.color_material, history=history),
-        material=Materials(_f32_fields(scene.material.front, mat), _f32_fields(scene.material.back, mat)),
-        modelview=_f32(scene.modelview),
-        projection=_f32(scene.projection),
-        vertices=Vertices(*(a.astype(np.float32).astype(np.float64) for a in (v.position, v.normal, v.color))),
-    )
-
-
-def json_text(data: Any) -> str:
-    """JSON text for people: one key per line, each vector, matrix or vertex row on one line."""
-
-    def write(value: Any, indent: str) -> str:
-        inner = indent + "  "
-        if isinstance(value, dict):
-            items = [f"{inner}{json.dumps(k)}: {write(v, inner)}" for k, v in value.items()]
-            return "{\n" + ",\n".join(items) + "\n" + indent + "}"
-        if isinstance(value, list) and value and isinstance(value[0], (list, dict)):
-            return "[\n" + ",\n".join(inner + write(v, inner) for v in value) + "\n" + indent + "]"
-        return json.dumps(value)
-
-    return write(data, "") + "\n"
-
-
-def dumps_scene(scene: Scene) -> str:
-    """The scene's JSON text (defaults left out), laid out by json_text."""
-    return json_text(scene_to_json(scene))

@@ -14,8 +14,9 @@ from typing import Any
 import numpy as np
 
 from conformance.backends.oracle_backend import OracleBackend
-from oracle.lighting import FaceShading, Shading, shade
+from oracle.lighting import shade
 from oracle.scene import Scene
+from oracle.shading import FaceShading, Shading
 
 
 class _Broken(OracleBackend):

@@ -26,8 +26,9 @@ from conformance.backends.probes import (
     primitives,
     signed_area,
 )
-from oracle.geometry import eye_light, matrix, window_coordinates
+from oracle.geometry import eye_light, window_coordinates
 from oracle.lighting import shade
+from oracle.matrices import matrix
 from oracle.scene import ColorMaterial, Light, LightModel, Material, Materials, Scene, Vertices
 
 TOL = 1e-3

@@ -15,7 +15,7 @@ from conformance.backends import open_backend
 from conformance.expectations import load_expectations
 from conformance.judge import Status, judge_vertices, oracle_shading
 from conformance.vocabulary import FEATURES
-from oracle.scene import scene_from_json
+from oracle.scene_json import scene_from_json
 
 ROOT = Path(__file__).resolve().parent.parent
 

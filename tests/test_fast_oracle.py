@@ -21,9 +21,11 @@ from conformance.measure.oracle_accuracy import TARGET_ULP, ulp
 from conformance.measure.workloads import benchmark_scene
 from oracle import fast
 from oracle.bounds import FLOAT64, GL_SPEC
-from oracle.lighting import FACES, Shading, shade
+from oracle.float32 import float32_scene
+from oracle.lighting import shade
 from oracle.reference import reference_shade
-from oracle.scene import ColorMaterial, Light, LightModel, Material, Materials, Scene, float32_scene
+from oracle.scene import ColorMaterial, Light, LightModel, Material, Materials, Scene
+from oracle.shading import FACES, Shading
 
 AGREE_ULP = 4  # fast vs general, in ulp of max(|value|, 1): exp / log1p's last bits, nothing else
 OUTPUTS = ("primary", "secondary", "primary_unclamped", "secondary_unclamped", "primary_error",

@@ -50,7 +50,7 @@ def _summary(name: str, results: list[Measurement]) -> str:
 
 
 def _describe(m: Measurement, scene: Scene) -> str:
-    from oracle.scene import dumps_scene
+    from oracle.scene_json import dumps_scene
 
     bad = np.flatnonzero(~m.ok)
     k = bad[np.argmax(m.ulp[bad])]

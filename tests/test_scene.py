@@ -8,17 +8,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 from conformance import strategies as S
-from oracle.scene import (
-    Light,
-    Material,
-    Materials,
-    Scene,
-    SceneError,
-    check_gl_ranges,
-    gl_range_problems,
-    scene_from_json,
-    scene_to_json,
-)
+from oracle.gl_ranges import check_gl_ranges, gl_range_problems
+from oracle.scene import Light, Material, Materials, Scene, SceneError
+from oracle.scene_json import scene_from_json, scene_to_json
 
 
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -30,9 +30,11 @@ from conformance.backends.probes import (
     provoking_vertex,
 )
 from conformance.glcalls import ENUMS, GLenum
-from oracle.geometry import eye_light, matrix, window_coordinates
-from oracle.lighting import Shading, shade
+from oracle.geometry import eye_light, window_coordinates
+from oracle.lighting import shade
+from oracle.matrices import matrix
 from oracle.scene import MAX_LIGHTS, WHITE, Light, Material, Materials, Scene, effective_material
+from oracle.shading import Shading
 
 _LIGHT0 = ENUMS["GL_LIGHT0"]
 

@@ -34,7 +34,7 @@ from conformance.glcalls import (
     primitive_enum,
     state_calls,
 )
-from oracle.geometry import matrix
+from oracle.matrices import column_major, matrix
 from oracle.scene import IDENTITY, Scene
 
 FEEDBACK_VERTEX_FLOATS = 12  # GL_4D_COLOR_TEXTURE: x y z w, r g b a, s t r q
@@ -125,10 +125,6 @@ def _fit(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return s
 
 
-def _to_gl(m: np.ndarray) -> tuple[float, ...]:
-    return tuple(float(x) for x in m.T.reshape(-1))
-
-
 def feedback_plan(scene: Scene) -> FeedbackPlan:
     """Choose the feedback projection: every vertex inside the clip volume, every polygon's facing kept."""
     p = scene.vertices.position
@@ -144,7 +140,7 @@ def feedback_plan(scene: Scene) -> FeedbackPlan:
             return FeedbackPlan(tuple(scene.projection), True, "the scene's own projection")
         sign = 1.0 if np.all(w > 0) else -1.0
         m = sign * (_fit(ndc.min(axis=0), ndc.max(axis=0)) @ proj)
-        return FeedbackPlan(_to_gl(m), False,
+        return FeedbackPlan(column_major(m), False,
                             "the scene's projection followed by a positive scale and shift in NDC "
                             "(same window-space orientation of every polygon)")
     eye = p @ matrix(scene.modelview).T
@@ -154,7 +150,7 @@ def feedback_plan(scene: Scene) -> FeedbackPlan:
                             "vertices with eye w of both signs or 0: no projection keeps them all", False)
     v = eye[:, :3] / ew[:, None]
     m = np.sign(ew[0]) * _fit(v.min(axis=0), v.max(axis=0))
-    return FeedbackPlan(_to_gl(m), False,
+    return FeedbackPlan(column_major(m), False,
                         "the scene's projection puts vertices behind the eye: an orthographic view of eye space "
                         "is used instead, so facing follows that view, not the scene's projection")
 

@@ -19,7 +19,8 @@ from typing import Any
 import numpy as np
 
 from conformance.backends.base import ARRAY_FIELDS, ProbeResult
-from oracle.scene import Scene, Vertices, scene_from_json, scene_to_json
+from oracle.scene import Scene, Vertices
+from oracle.scene_json import scene_from_json, scene_to_json
 
 MAX_HEADER = 64 << 20
 MAX_ARRAY = 4 << 30

@@ -11,7 +11,8 @@ from functools import cache
 from importlib.resources import files
 from typing import Any
 
-from oracle.scene import Scene, scene_from_json
+from oracle.scene import Scene
+from oracle.scene_json import scene_from_json
 
 
 @cache

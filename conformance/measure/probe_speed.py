@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
+from contextlib import closing
 from typing import Any
 
 from conformance.backends import open_backend, run_probe
@@ -33,7 +34,7 @@ def bench_backends(names: Sequence[str] = ("osmesa-llvmpipe",), small: int = 200
     out(f"{'backend':<16} {'probe':<9} {'scenes':<22} {'scenes/s':>10} {'vertex-lights/s':>16} "
         f"{'wall/in-worker':>15}")
     for name in names:
-        with open_backend(name, timeout_s=300) as backend:
+        with closing(open_backend(name, timeout_s=300)) as backend:
             for probe in probes:
                 def run(scenes, backend=backend, probe=probe):
                     return run_probe(backend, probe, scenes)

@@ -19,9 +19,9 @@ from typing import Any
 import numpy as np
 
 from conformance.measure.methods import MODEL_METHODS, GLMethod, comparable
-from conformance.strategies import rotation
 from oracle.bounds import GL_SPEC
 from oracle.lighting import shade
+from oracle.matrices import column_major_float32, rotation
 from oracle.reference import reference_shade
 from oracle.scene import Light, LightModel, Material, Materials, Scene, Vertices
 
@@ -171,7 +171,7 @@ def conditioning(points: int) -> Sweep:
     for k, c in enumerate(kappa):
         m = r1 @ np.diag([1.0, 1.0, 1.0 / c, 1.0]) @ r2
         m[:3, 3] = (0.0, 0.0, -5.0)
-        mv = tuple(float(np.float32(v)) for v in m.T.reshape(16))
+        mv = column_major_float32(m)
         scenes.append(_points_scene([Light(index=0, position=(0.3, 0.4, 0.866, 0.0))], np.zeros((5, 3)), normals,
                                     material=Materials(mat, mat), normalize=True, modelview=mv))
         groups.append((k, np.arange(5)))

@@ -22,8 +22,8 @@ import numpy as np
 
 from conformance.measure.methods import GLMethod
 from oracle.examples import lecture_scenes
-from oracle.geometry import matrix
 from oracle.lighting import shade
+from oracle.matrices import matrix
 from oracle.raster import predict_pixels, triangles
 from oracle.scene import Scene, Vertices
 

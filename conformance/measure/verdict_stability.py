@@ -29,7 +29,8 @@ import numpy as np
 from conformance.backends.base import run_probe
 from conformance.judge import judge_vertices
 from conformance.vocabulary import Status
-from oracle.scene import Scene, scene_from_json, scene_to_json
+from oracle.scene import Scene
+from oracle.scene_json import scene_from_json, scene_to_json
 
 __all__ = ["nudge_scene", "nudged_verdicts", "repeated_run"]
 

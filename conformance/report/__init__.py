@@ -30,7 +30,7 @@ from conformance.report import charts, images, summary
 from conformance.report.load import DERIVED_FIELDS, KEPT_FIELDS, ReportInputError, RunData, load_run
 from conformance.versions import package_version
 from conformance.vocabulary import CHECKS, FEATURES, Status
-from oracle.scene import json_text
+from oracle.scene_json import json_text
 
 __all__ = ["MAX_FAILURES_SHOWN", "ReportInputError", "build_report", "load_results", "load_run", "write_report"]
 
@@ -74,7 +74,7 @@ def _environment():  # -> jinja2.Environment
 def _c_source(scene: dict[str, Any], what: str) -> str:
     try:
         from conformance.glcalls import gl_calls, to_c
-        from oracle.scene import scene_from_json
+        from oracle.scene_json import scene_from_json
 
         return to_c(gl_calls(scene_from_json(scene, gl_ranges=False)), comment=what)
     except Exception as exc:  # the report must not die on one scene

@@ -9,8 +9,7 @@ import pytest
 from hypothesis import example, given
 
 from conformance.feature_scenes import VIEW, light_transform
-from conformance.strategies import rotation
-from oracle.examples import column_major
+from oracle.matrices import column_major, rotation
 from oracle.scene import Light, Scene, Vertices
 
 pytestmark = pytest.mark.light_transform

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import example, given
 
 from conformance.feature_scenes import VIEW, rescale_normal
-from oracle.examples import column_major
+from oracle.matrices import column_major
 from oracle.scene import Light, Scene, Vertices
 
 pytestmark = pytest.mark.rescale_normal

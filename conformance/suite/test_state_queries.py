@@ -10,8 +10,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from conformance.feature_scenes import light_transform, many_lights
+from oracle.float32 import float32_scene
 from oracle.geometry import eye_light
-from oracle.scene import Light, LightModel, Material, Scene, Vertices, float32_scene
+from oracle.scene import Light, LightModel, Material, Scene, Vertices
 from oracle.tracked import value
 
 pytestmark = pytest.mark.state_queries

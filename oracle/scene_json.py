@@ -1,0 +1,219 @@
+"""The scene's JSON form: GL's names in lower case without ``GL_``, every value equal to GL's default left out.
+
+``scene_to_json`` / ``scene_from_json`` convert between a Scene and JSON-ready data; ``json_text`` lays such
+data out for people (one key per line, each vector, matrix or vertex row on one line) and ``dumps_scene`` is
+the two together. The reader reports every bad field at once (SceneError), and by default also refuses
+values GL would reject (``oracle.gl_ranges``).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable, Mapping
+from dataclasses import fields
+from typing import Any
+
+import numpy as np
+
+from oracle.gl_ranges import check_gl_ranges
+from oracle.scene import (
+    DEFAULT_COLOR,
+    DEFAULT_NORMAL,
+    FORMAT_VERSION,
+    MAX_LIGHTS,
+    ColorMaterial,
+    ColorMaterialStage,
+    Light,
+    LightModel,
+    Material,
+    Materials,
+    Problem,
+    Scene,
+    SceneError,
+    Vertices,
+)
+
+# GL's spelling of values that the format writes shorter; accepted on reading.
+_ALIASES = {"single_color": "single", "separate_specular_color": "separate_specular"}
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, (tuple, list)):
+        return [_plain(x) for x in value]
+    if isinstance(value, (np.floating, float)):
+        return float(value)
+    if isinstance(value, (np.integer, int)) and not isinstance(value, bool):
+        return int(value)
+    return value
+
+
+def _diff_fields(obj: Any, default: Any, skip: tuple[str, ...] = ()) -> dict[str, Any]:
+    out = {}
+    for f in fields(obj):
+        if f.name in skip:
+            continue
+        value, base = getattr(obj, f.name), getattr(default, f.name)
+        if value != base:
+            out[f.name] = _plain(value)
+    return out
+
+
+def scene_to_json(scene: Scene) -> dict[str, Any]:
+    """The scene as a JSON-ready dict, every value equal to GL's default left out."""
+    out: dict[str, Any] = {"version": FORMAT_VERSION}
+    default = Scene()
+    if not scene.lighting:
+        out["lighting"] = False
+    if scene.lights:
+        lights = []
+        for light in scene.lights:
+            entry = {"index": int(light.index)}
+            entry.update(_diff_fields(light, Light(index=light.index), skip=("index",)))
+            lights.append(entry)
+        out["lights"] = lights
+    lm = _diff_fields(scene.light_model, LightModel())
+    if lm:
+        out["light_model"] = lm
+    mat = {face: _diff_fields(getattr(scene.material, face), Material()) for face in ("front", "back")}
+    mat = {k: v for k, v in mat.items() if v}
+    if mat:
+        out["material"] = mat
+    cm = _diff_fields(scene.color_material, ColorMaterial(), skip=("history",))
+    if scene.color_material.history:
+        cm["history"] = [{"face": st.face, "mode": st.mode, "color": _plain(st.color)}
+                         for st in scene.color_material.history]
+    if cm:
+        out["color_material"] = cm
+    for name in ("normalize", "rescale_normal", "modelview", "projection", "viewport", "shade_model",
+                 "front_face", "primitive"):
+        if getattr(scene, name) != getattr(default, name):
+            out[name] = _plain(getattr(scene, name))
+    v = scene.vertices
+    if len(v):
+        verts: dict[str, Any] = {"position": v.position.tolist()}
+        if not np.all(v.normal == DEFAULT_NORMAL):
+            verts["normal"] = v.normal.tolist()
+        if not np.all(v.color == DEFAULT_COLOR):
+            verts["color"] = v.color.tolist()
+        out["vertices"] = verts
+    return out
+
+
+class _Reader:
+    """Reads the JSON form, collecting problems with their paths instead of stopping at the first."""
+
+    def __init__(self) -> None:
+        self.problems: list[Problem] = []
+
+    def obj(self, path: str, value: Any, allowed: Iterable[str]) -> Mapping[str, Any]:
+        if not isinstance(value, Mapping):
+            self.problems.append(Problem(path or "scene", value, "must be a JSON object"))
+            return {}
+        allowed = tuple(allowed)
+        for key in value:
+            if key not in allowed:
+                where = f"{path}.{key}" if path else key
+                self.problems.append(Problem(where, value[key], "is not a known key; known: " + ", ".join(allowed)))
+        return value
+
+    def word(self, value: Any) -> Any:
+        return _ALIASES.get(value, value) if isinstance(value, str) else value
+
+    def dataclass(self, path: str, cls: type, value: Any, extra: Mapping[str, Any] | None = None) -> Any:
+        names = {f.name: f for f in fields(cls)}
+        data = self.obj(path, value, names)
+        kwargs: dict[str, Any] = dict(extra or {})
+        for key, raw in data.items():
+            if key not in names:
+                continue
+            item = raw
+            if isinstance(raw, list):
+                item = tuple(raw)
+            kwargs[key] = self.word(item)
+        return kwargs
+
+
+_TOP_KEYS = ("version", *tuple(f.name for f in fields(Scene)))
+
+
+def scene_from_json(data: Mapping[str, Any], *, gl_ranges: bool = True, max_lights: int = MAX_LIGHTS) -> Scene:
+    """Read a scene from its JSON form, defaults filled in.
+
+    Raises SceneError naming every bad field. With ``gl_ranges=False``, values GL would reject (a cutoff
+    of 95, shininess 200) are accepted, for tests of GL's own error handling.
+    """
+    r = _Reader()
+    top = r.obj("", data, _TOP_KEYS)
+    version = top.get("version", FORMAT_VERSION)
+    if version != FORMAT_VERSION:
+        raise SceneError([Problem("version", version, f"must be {FORMAT_VERSION} (the format this litmus reads)")])
+    kwargs: dict[str, Any] = {}
+    for key in ("lighting", "normalize", "rescale_normal", "shade_model", "front_face", "primitive"):
+        if key in top:
+            kwargs[key] = r.word(top[key])
+    for key in ("modelview", "projection", "viewport"):
+        if key in top:
+            kwargs[key] = tuple(top[key]) if isinstance(top[key], list) else top[key]
+    if "lights" in top:
+        if not isinstance(top["lights"], list):
+            r.problems.append(Problem("lights", top["lights"], "must be a list of light objects"))
+        else:
+            lights = []
+            for k, raw in enumerate(top["lights"]):
+                lk = r.dataclass(f"lights[{k}]", Light, raw)
+                try:
+                    lights.append(Light(**lk))
+                except TypeError as exc:  # pragma: no cover - guarded by obj()
+                    r.problems.append(Problem(f"lights[{k}]", raw, str(exc)))
+            kwargs["lights"] = tuple(lights)
+    if "light_model" in top:
+        kwargs["light_model"] = LightModel(**r.dataclass("light_model", LightModel, top["light_model"]))
+    if "material" in top:
+        mats = r.obj("material", top["material"], ("front", "back"))
+        kwargs["material"] = Materials(**{
+            face: Material(**r.dataclass(f"material.{face}", Material, mats[face])) for face in mats
+            if face in ("front", "back")
+        })
+    if "color_material" in top:
+        cm_kwargs = r.dataclass("color_material", ColorMaterial, top["color_material"])
+        if "history" in cm_kwargs:
+            raw = cm_kwargs["history"]
+            if not isinstance(raw, tuple):
+                r.problems.append(Problem("color_material.history", raw, "must be a list of {face, mode, color}"))
+                raw = ()
+            cm_kwargs["history"] = tuple(
+                ColorMaterialStage(**r.dataclass(f"color_material.history[{k}]", ColorMaterialStage, stage))
+                for k, stage in enumerate(raw))
+        kwargs["color_material"] = ColorMaterial(**cm_kwargs)
+    if "vertices" in top:
+        verts = r.obj("vertices", top["vertices"], ("position", "normal", "color"))
+        try:
+            kwargs["vertices"] = Vertices(verts.get("position", ()), verts.get("normal"), verts.get("color"))
+        except (ValueError, TypeError) as exc:
+            r.problems.append(Problem("vertices", "...", f"must be rectangular lists of numbers ({exc})"))
+    if r.problems:
+        raise SceneError(r.problems)
+    scene = Scene(**kwargs)  # raises SceneError with the structure problems
+    if gl_ranges:
+        check_gl_ranges(scene, max_lights)
+    return scene
+
+
+def json_text(data: Any) -> str:
+    """JSON text for people: one key per line, each vector, matrix or vertex row on one line."""
+
+    def write(value: Any, indent: str) -> str:
+        inner = indent + "  "
+        if isinstance(value, dict):
+            items = [f"{inner}{json.dumps(k)}: {write(v, inner)}" for k, v in value.items()]
+            return "{\n" + ",\n".join(items) + "\n" + indent + "}"
+        if isinstance(value, list) and value and isinstance(value[0], (list, dict)):
+            return "[\n" + ",\n".join(inner + write(v, inner) for v in value) + "\n" + indent + "]"
+        return json.dumps(value)
+
+    return write(data, "") + "\n"
+
+
+def dumps_scene(scene: Scene) -> str:
+    """The scene's JSON text (defaults left out), laid out by json_text."""
+    return json_text(scene_to_json(scene))
