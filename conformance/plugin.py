@@ -11,6 +11,7 @@ Profiles: ``--hypothesis-profile dev|ci|thorough|calibrate`` (calibrate: 1000 de
 from __future__ import annotations
 
 import os
+import sys
 from typing import Any
 
 import pytest
@@ -76,17 +77,25 @@ def pytest_collection_finish(session: pytest.Session) -> None:
     freeze_hypothesis_constants()
 
 
-def freeze_hypothesis_constants() -> bool:
-    """Freeze the literal constants hypothesis mixes into its draws; True where this hypothesis allows it.
+SCENE_DOMAIN_MODULES = ("conformance.strategies", "conformance.feature_scenes", "conformance.suite", "oracle.scene",
+                        "oracle.examples", "oracle.matrices")
+"""The modules whose literals define the scenes a test draws: the strategies, the suite's examples and GL's
+defaults. Hypothesis mixes literals into its draws; only these are allowed to."""
 
-    Hypothesis draws about 5% of its numbers from the literals in the source of every *loaded* local module,
-    cached per kind of draw at its first use. Modules that tests import lazily (the report, the oracle's fast
-    path) therefore changed the examples of the tests after them: the same derandomised test drew other scenes
-    after `many_lights` than alone. Frozen once collection has imported every suite module, the set is the same
-    for any selection of features. (Private hypothesis API, 6.1xx; without it the old behaviour stays.)
+
+def freeze_hypothesis_constants() -> bool:
+    """Fix the literal constants hypothesis mixes into its draws; True where this hypothesis allows it.
+
+    Hypothesis draws about 5% of its numbers from the literals in the source of every loaded local module.
+    Left alone, a derandomised test's examples would then depend on which modules happen to be loaded: the
+    command line's, those a test imports lazily (the report, the oracle's fast path), those of the project's
+    own tests. Frozen to the literals of SCENE_DOMAIN_MODULES once collection has imported every suite module,
+    the examples are the same for any selection of features, however the suite is started, and whatever the
+    rest of litmus's code contains. (Private hypothesis API, 6.1xx; without it hypothesis's own rule stays.)
     """
     try:
         from hypothesis.internal.conjecture import providers
+        from hypothesis.internal.constants_ast import Constants, constants_from_module
     except ImportError:  # pragma: no cover
         return False
     current = getattr(providers, "_get_local_constants", None)
@@ -94,13 +103,17 @@ def freeze_hypothesis_constants() -> bool:
         return False
     if getattr(current, "litmus_frozen", False):
         return True
-    frozen = current()
+    frozen = Constants()
+    for name, module in sorted(sys.modules.items()):
+        if module is not None and any(name == p or name.startswith(p + ".") for p in SCENE_DOMAIN_MODULES):
+            frozen |= constants_from_module(module)
 
     def frozen_constants():  # -> hypothesis's private Constants
         return frozen
 
     frozen_constants.litmus_frozen = True  # type: ignore[attr-defined]
     providers._get_local_constants = frozen_constants
+    providers.CONSTANTS_CACHE.cache.clear()
     return True
 
 

@@ -1,4 +1,4 @@
-"""Hypothesis's examples must not depend on which modules earlier tests imported (conformance/plugin.py)."""
+"""Hypothesis's examples must not depend on which modules are loaded, before or after collection (plugin.py)."""
 
 from __future__ import annotations
 
@@ -11,10 +11,14 @@ PROBE = textwrap.dedent("""
     import sys
     from hypothesis.internal.conjecture import providers
     import conformance.plugin as plugin
-    providers._get_local_constants()  # what collection has loaded so far
-    if sys.argv[1] == "freeze":
-        assert plugin.freeze_hypothesis_constants()
+    import conformance.feature_scenes, conformance.suite.test_diffuse  # what collection loads
+    providers._get_local_constants()
     sys.path.insert(0, sys.argv[2])
+    if sys.argv[1] == "loaded-then-freeze":
+        import litmus_lazy_module  # loaded before the freeze, like the command line's own modules
+    if sys.argv[1] != "plain":
+        assert plugin.freeze_hypothesis_constants()
+        assert 127.9999 in providers._get_local_constants().floats  # a literal of conformance.strategies
     import litmus_lazy_module  # a module a test imports lazily, with a literal of its own
     print(any(abs(f - 0.123456789125) < 1e-15 for f in providers._get_local_constants().floats))
 """)
@@ -32,3 +36,5 @@ def test_hypothesis_constants_are_frozen_after_collection(tmp_path: Path) -> Non
     assert _sees_lazy_literal("plain", tmp_path)
     # ...with it, the set stays what it was when collection finished
     assert not _sees_lazy_literal("freeze", tmp_path)
+    # ...and holds only the scene domain's literals, whatever else was loaded before
+    assert not _sees_lazy_literal("loaded-then-freeze", tmp_path)

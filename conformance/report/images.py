@@ -87,11 +87,13 @@ def write_heat_lut(path: Path) -> None:
 
 
 def pixel_script(case_id: str, px: dict[str, np.ndarray], worst: Any) -> str:
-    """A script defining the case's pixel values, rows top-down (as the PNGs), rounded to 1e-5."""
+    """A script defining the case's pixel values, rows top-down (as the PNGs), to the 4 decimals the readout
+    shows, each rounded once from the stored value (rounding an already rounded value can move the last digit)."""
     h, w = px["mask"].shape
 
     def rows(a: np.ndarray) -> list:
-        return np.round(np.asarray(a, dtype=np.float64)[::-1], 5).tolist()
+        values = np.asarray(a, dtype=np.float64)[::-1]
+        return np.array([float(f"{v:.4f}") for v in values.ravel()]).reshape(values.shape).tolist()
 
     ratio = ratio_image(px)
     data = {"w": w, "h": h, "expected": rows(px["expected"]), "observed": rows(px["observed"]),
