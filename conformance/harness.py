@@ -12,11 +12,14 @@ import os
 import platform
 import time
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from conformance.expectations import NONE as NO_EXPECTATIONS
+from conformance.expectations import Deviation, Expectations
 from conformance.judge import (
     Judgement,
     PixelJudgement,
@@ -26,6 +29,7 @@ from conformance.judge import (
     pixel_ratio,
     verdict_of_probe_status,
 )
+from conformance.known import recognise
 from conformance.vocabulary import VERTEX_PROBES, Status
 from oracle.scene import Scene
 from oracle.scene_json import scene_to_json
@@ -67,9 +71,14 @@ def _json_default(value: Any) -> Any:
 
 
 class Session:
-    def __init__(self, backend_name: str, probes: Sequence[str], report_dir: str | None, worker: str = ""):
+    """The backend, the results file and the known deviations a run judges with."""
+
+    def __init__(self, backend_name: str, probes: Sequence[str], report_dir: str | None, worker: str = "",
+                 expectations: Expectations = NO_EXPECTATIONS, allow_fixed: bool = False):
         self.backend_name = backend_name
         self.probes = tuple(probes)
+        self.expectations = expectations
+        self.allow_fixed = allow_fixed
         self.recorder = Recorder(report_dir, worker)
         self._backend = None
         self._open_error: str | None = None
@@ -152,10 +161,35 @@ class Session:
 class Check:
     """One test's access to the backend: ``check(scene)`` judges it, ``probe(scene)`` returns raw results."""
 
-    def __init__(self, session: Session, feature: str, test: str):
+    def __init__(self, session: Session, feature: str, test: str, properties: list | None = None):
         self.session = session
         self.feature = feature
         self.test = test
+        self.properties = properties  # the test's JUnit properties (pytest's user_properties), if any
+        self.failed = False  # once a failure is raised, hypothesis is shrinking: later cases are its attempts
+        self.known: dict[str, int] = {}
+
+    def _judged(self, scene: Scene, judgement: Judgement, result: Any, shading: Any = None) -> Judgement:
+        """Record a judgement, known deviations recognised first, and steer hypothesis by its error."""
+        judgement = recognise(scene, result, judgement, self.session.expectations, feature=self.feature,
+                              test=self.test, shading=shading)
+        self._record(scene, judgement, result)
+        if judgement.status == Status.KNOWN:
+            name = "+".join(judgement.known)
+            self.known[name] = self.known.get(name, 0) + 1
+            if self.properties is not None:
+                self.properties[:] = [p for p in self.properties if p[0] != "litmus_known"]
+                self.properties.append(("litmus_known", "; ".join(f"{k}: {n}" for k, n in self.known.items())))
+            if judgement.model_worst_ratio is not None:  # steer by the distance from the model, not from GL 2.1
+                _target(replace(judgement, worst_ratio=judgement.model_worst_ratio))
+        else:
+            _target(judgement)
+        return judgement
+
+    def _raise(self, scene: Scene, failing: Sequence[Judgement]) -> None:
+        __tracebackhide__ = True
+        self.failed = True
+        raise AssertionError(failure_message(self.feature, self.session.backend_name, scene, failing))
 
     def probe(self, scene: Scene, probe: str = "point", **opts: Any):  # -> ProbeResult
         """The raw probe result (colours, GL errors, queried state) for tests that judge state themselves."""
@@ -168,13 +202,10 @@ class Check:
         judgements = []
         for probe in (p for p in probes if p in self.session.probes):
             result = self.session.run_probe(probe, scene)
-            judgement = judge_vertices(scene, result, shading)
-            judgements.append(judgement)
-            self._record(scene, judgement, result)
-            _target(judgement)
+            judgements.append(self._judged(scene, judge_vertices(scene, result, shading), result, shading))
         failing = [j for j in judgements if j.status >= Status.FAIL]
         if failing:
-            raise AssertionError(failure_message(self.feature, self.session.backend_name, scene, failing))
+            self._raise(scene, failing)
         return judgements
 
     def check_image(self, scene: Scene, size: tuple[int, int] | None = None) -> PixelJudgement | None:
@@ -183,12 +214,11 @@ class Check:
         if "image" not in self.session.probes:
             return None
         result = self.session.run_probe("image", scene, size=size)
-        judgement = judge_image(scene, result, oracle_shading(scene))
-        self._record(scene, judgement, result)
-        _target(judgement)
+        shading = oracle_shading(scene)
+        judgement = self._judged(scene, judge_image(scene, result, shading), result, shading)
         if judgement.status >= Status.FAIL:
-            raise AssertionError(failure_message(self.feature, self.session.backend_name, scene, [judgement]))
-        return judgement
+            self._raise(scene, [judgement])
+        return judgement  # type: ignore[return-value]
 
     def check_state(self, scene: Scene, expected: dict[str, Any], *, rel: float = 1e-5, abs_: float = 1e-6,
                     errors: Sequence[tuple[str, str]] = ()) -> Any:
@@ -200,9 +230,11 @@ class Check:
         __tracebackhide__ = True
         result = self.session.run_probe("point", scene)
         if result.status not in ("ok", "gl-error"):
-            judgement = Judgement(verdict_of_probe_status(result.status), "state", detail=result.detail)
-            self._record(scene, judgement, result)
-            raise AssertionError(failure_message(self.feature, self.session.backend_name, scene, [judgement]))
+            judgement = self._judged(scene, Judgement(verdict_of_probe_status(result.status), "state",
+                                                      detail=result.detail), result)
+            if judgement.status >= Status.FAIL:
+                self._raise(scene, [judgement])
+            return result
         problems = []
         for path, want in expected.items():
             got = _lookup(result.state, path)
@@ -219,19 +251,51 @@ class Check:
         judgement = Judgement(status, "state", vertices=len(expected) + len(errors), failed=len(problems),
                               rule=f"state: |GL - expected| <= {abs_:g} + {rel:g} |expected|; GL errors exactly "
                               "those expected", detail="; ".join(problems))
-        self._record(scene, judgement, result)
-        if problems:
-            raise AssertionError(failure_message(self.feature, self.session.backend_name, scene, [judgement]))
+        judgement = self._judged(scene, judgement, result)
+        if judgement.status >= Status.FAIL:
+            self._raise(scene, [judgement])
         return result
 
-    def _record(self, scene: Scene, judgement: Judgement, result: Any) -> None:
+    def replay(self, deviation: Deviation) -> None:
+        """Run a known deviation's minimal scene through the probes that see it: known (or ambiguous) is as
+        expected; a pass against GL 2.1 on every probe means the backend no longer has it (*fixed*, a failure
+        unless the session allows it); anything else is a new failure."""
+        __tracebackhide__ = True
+        assert deviation.scene is not None
+        scene = deviation.scene
+        probes = [p for p in deviation.probes if p in self.session.probes]
+        judged = []
+        for probe in probes:
+            result = self.session.run_probe(probe, scene)
+            exact = judge_vertices(scene, result)
+            judgement = recognise(scene, result, exact, self.session.expectations, feature=self.feature,
+                                     test=self.test)
+            judged.append((exact, judgement, result))
+        fixed = bool(judged) and all(exact.status <= Status.AMBIGUOUS for exact, _, _ in judged)
+        failing = []
+        for exact, judgement, result in judged:
+            if fixed:
+                source = self.session.expectations.source or "the expectations"
+                detail = (f"deviation {deviation.name!r} is fixed: its minimal scene matches GL 2.1 on the "
+                          f"{exact.probe} probe; remove it from {source} (or pass --allow-fixed)")
+                judgement = replace(exact, status=Status.PASS if self.session.allow_fixed else Status.FAIL,
+                                    detail=detail)
+            self._record(scene, judgement, result, deviation=deviation.name, fixed=fixed)
+            if judgement.status >= Status.FAIL:
+                failing.append(judgement)
+        if failing:
+            self._raise(scene, failing)
+
+    def _record(self, scene: Scene, judgement: Judgement, result: Any, **extra: Any) -> None:
         record: dict[str, Any] = {"type": "case", "feature": self.feature, "test": self.test,
-                                  "backend": self.session.backend_name, **judgement.as_dict()}
+                                  "backend": self.session.backend_name, **judgement.as_dict(), **extra}
+        if self.failed:
+            record["shrinking"] = True  # hypothesis's attempt to shrink a failure already raised: not a new case
         if judgement.status != Status.PASS:
             key = self.test + "/" + judgement.probe
             count = self.session.failure_records.get(key, 0)
             self.session.failure_records[key] = count + 1
-            if count >= MAX_FAILURE_RECORDS_PER_TEST and judgement.status == Status.FAIL:
+            if count >= MAX_FAILURE_RECORDS_PER_TEST and judgement.status in (Status.FAIL, Status.KNOWN):
                 record["mismatches"] = record["mismatches"][:2]
             record["scene"] = scene_to_json(scene)
             record["gl_errors"] = getattr(result, "gl_errors", [])

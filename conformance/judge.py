@@ -60,9 +60,10 @@ class Mismatch:
     ratio: float  # worst |observed - expected| / tolerance over the channels
     reason: str  # "" for a failure, else why it is ambiguous
     terms: dict[str, Any] = field(default_factory=dict)  # the oracle's per-term breakdown at this vertex
+    predicted: list[float] | None = None  # a known case: what the deviation's model predicts here
 
     def as_dict(self) -> dict[str, Any]:
-        return dict(vars(self))
+        return {k: v for k, v in vars(self).items() if k != "predicted" or v is not None}
 
 
 @dataclass
@@ -76,17 +77,32 @@ class Judgement:
     mismatches: list[Mismatch] = field(default_factory=list)
     rule: str = TOLERANCE_RULE
     detail: str = ""
+    # a known case (conformance.known): which deviations explain it, whether by a coarse expectation (no
+    # model), what the exact judgement said, and the worst error / tolerance against the model's prediction
+    known: tuple[str, ...] = ()
+    coarse: bool = False
+    exact_status: str = ""
+    model_worst_ratio: float | None = None
 
     def as_dict(self) -> dict[str, Any]:
-        out = {k: v for k, v in vars(self).items() if k != "mismatches"}
+        unset = {"known": (), "coarse": False, "exact_status": "", "model_worst_ratio": None}
+        out = {k: v for k, v in vars(self).items() if k != "mismatches" and not (k in unset and v == unset[k])}
         out["status"] = self.status.label
+        if self.known:
+            out["known"] = list(self.known)
         out["mismatches"] = [m.as_dict() for m in self.mismatches]
         return out
 
 
-def oracle_shading(scene: Scene) -> Shading:
-    """The oracle's verdict material for a scene: GL's tolerance model, flags and envelopes."""
-    return shade(scene, error_model=GL_SPEC)
+def oracle_shading(scene: Scene, deviations: tuple[str, ...] = ()) -> Shading:
+    """The oracle's verdict material for a scene: GL's tolerance model, flags and envelopes; with
+    ``deviations`` (oracle.deviations names), what a known deviation's model predicts instead."""
+    return shade(scene, error_model=GL_SPEC, deviations=deviations) if deviations else shade(scene, error_model=GL_SPEC)
+
+
+def predicted_colours(shading: Shading, probe: str, face: str, vertex: int) -> list[float]:
+    """The colour a vertex probe should read at one vertex and face under ``shading``."""
+    return _expected(shading.face(face), with_secondary=probe == "point")[0][vertex].tolist()
 
 
 def _expected(face: FaceShading, with_secondary: bool) -> tuple[np.ndarray, ...]:

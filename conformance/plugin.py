@@ -47,7 +47,13 @@ def pytest_addoption(parser: pytest.Parser) -> None:
     group.addoption("--litmus-report", default=None, metavar="DIR",
                     help="directory for results.jsonl (written as the run goes)")
     group.addoption("--litmus-no-final-report", action="store_true", default=False,
-                    help="write no report at the session's end: the caller writes it (litmus run does)")
+                    help="write no report or summary at the session's end: the caller does (litmus run does)")
+    group.addoption("--litmus-expectations", default=None, metavar="FILE",
+                    help="known deviations to recognise (default: the built-in file for the backend's name)")
+    group.addoption("--litmus-no-expectations", action="store_true", default=False,
+                    help="recognise no known deviation: every deviation is a failure")
+    group.addoption("--litmus-allow-fixed", action="store_true", default=False,
+                    help="a known deviation whose minimal scene now passes is reported, not a failure")
     parser.addini("litmus_backend", "default for --backend", default=DEFAULT_BACKEND)
     parser.addini("litmus_report", "default for --litmus-report", default="")
 
@@ -60,6 +66,40 @@ def pytest_configure(config: pytest.Config) -> None:
         engine.MAX_SHRINKING_SECONDS = SHRINK_SECONDS[profile]
     for name, description in FEATURES.items():
         config.addinivalue_line("markers", f"{name}: litmus feature: {description}")
+
+
+def expectations_of(config: pytest.Config):  # -> conformance.expectations.Expectations
+    """The known deviations this session judges with (read once; a bad file is a usage error)."""
+    cached = getattr(config, "_litmus_expectations", None)
+    if cached is None:
+        from conformance.expectations import ExpectationsError, choose_expectations
+
+        backend = _option(config, "--backend", "litmus_backend") or DEFAULT_BACKEND
+        try:
+            cached = choose_expectations(backend, config.getoption("--litmus-expectations"),
+                                         config.getoption("--litmus-no-expectations"))
+        except ExpectationsError as exc:
+            raise pytest.UsageError(f"--litmus-expectations: {exc}") from None
+        config._litmus_expectations = cached  # type: ignore[attr-defined]
+    return cached
+
+
+def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
+    """The replay of every known deviation's minimal scene (conformance/suite/test_known_deviations.py), one
+    test per deviation, marked with the feature that owns it."""
+    if "known_deviation" in metafunc.fixturenames:
+        deviations = [d for d in expectations_of(metafunc.config).deviations if d.scene is not None]
+        metafunc.parametrize("known_deviation", [pytest.param(d, id=d.name, marks=getattr(pytest.mark, d.feature))
+                                                 for d in deviations])
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """With no known deviation to replay, the replay test is left out (not skipped: there is nothing to run)."""
+    empty = [i for i in items if "known_deviation" in getattr(i, "fixturenames", ())
+             and not hasattr(getattr(i, "callspec", None), "params")]
+    if empty:
+        config.hook.pytest_deselected(items=empty)
+        items[:] = [i for i in items if i not in empty]
 
 
 def _option(config: pytest.Config, name: str, ini: str) -> str | None:
@@ -158,11 +198,18 @@ def pytest_sessionfinish(session: pytest.Session) -> None:
     from conformance.report import write_report
 
     try:
-        write_report(report_dir)
+        session.config._litmus_summary = write_report(report_dir)  # type: ignore[attr-defined]
     except Exception as exc:
         import warnings
 
         warnings.warn(f"litmus: report not written: {type(exc).__name__}: {exc}", pytest.PytestWarning, stacklevel=1)
+
+
+def pytest_terminal_summary(terminalreporter: Any, config: pytest.Config) -> None:
+    """The run's summary line (tests, new failures, known deviations, fixed, ambiguous) under pytest's own."""
+    line = getattr(config, "_litmus_summary", None)
+    if line:
+        terminalreporter.write_line(f"litmus: {line}")
 
 
 @pytest.fixture(scope="session")
@@ -176,8 +223,12 @@ def litmus_session(request: pytest.FixtureRequest):  # -> conformance.harness.Se
         probes=tuple(config.getoption("--probe") or PROBES),
         report_dir=_option(config, "--litmus-report", "litmus_report"),
         worker=worker,
+        expectations=expectations_of(config),
+        allow_fixed=config.getoption("--litmus-allow-fixed"),
     )
+    _sessions.append(session)
     yield session
+    _sessions.remove(session)
     if _rewrites["count"]:  # what keeping the report current cost this process, for `litmus run` to say
         session.recorder.write({"type": "report_rewrites", **_rewrites})
     session.close()
@@ -188,4 +239,18 @@ def litmus(litmus_session, request: pytest.FixtureRequest):  # -> conformance.ha
     from conformance.harness import Check
 
     feature = next((m.name for m in request.node.iter_markers() if m.name in FEATURES), "unknown")
-    return Check(litmus_session, feature=feature, test=request.node.nodeid)
+    request.node.user_properties.append(("litmus_feature", feature))
+    return Check(litmus_session, feature=feature, test=request.node.nodeid, properties=request.node.user_properties)
+
+
+_sessions: list = []  # the litmus sessions of this process (at most one), for the per-test records
+
+
+def pytest_runtest_logreport(report: pytest.TestReport) -> None:
+    """One record per suite test and outcome, so the results count tests as well as cases."""
+    feature = dict(report.user_properties).get("litmus_feature")
+    if not _sessions or feature is None:
+        return
+    if report.when == "call" or (report.when == "setup" and report.outcome != "passed"):
+        _sessions[-1].recorder.write({"type": "test", "nodeid": report.nodeid, "outcome": report.outcome,
+                                      "feature": feature})

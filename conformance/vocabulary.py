@@ -8,15 +8,20 @@ from enum import IntEnum
 
 
 class Status(IntEnum):
-    """A case's verdict. Ordered like piglit's statuses, so a regression between two runs is ``old < new``."""
+    """A case's verdict. Ordered like piglit's statuses, so a regression between two runs is ``old < new``.
+
+    KNOWN: wrong, but exactly as one of the backend's known deviations predicts (or inside a coarse
+    expectation); neither a pass nor a failure. Everything from FAIL on fails a run.
+    """
 
     PASS = 0
     AMBIGUOUS = 1
     UNSUPPORTED = 2
-    FAIL = 3
-    GL_ERROR = 4
-    TIMEOUT = 5
-    CRASH = 6
+    KNOWN = 3
+    FAIL = 4
+    GL_ERROR = 5
+    TIMEOUT = 6
+    CRASH = 7
 
     @property
     def label(self) -> str:

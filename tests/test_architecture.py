@@ -18,7 +18,7 @@ LAYERS = (
     ("oracle",),
     ("conformance.vocabulary", "conformance.versions"),
     ("conformance.glcalls", "conformance.strategies", "conformance.expectations", "conformance.backends"),
-    ("conformance.judge", "conformance.feature_scenes", "conformance.report"),
+    ("conformance.judge", "conformance.known", "conformance.feature_scenes", "conformance.report"),
     ("conformance.harness",),
     ("conformance.plugin", "conformance.suite", "conformance.fixtures"),
     ("conformance.measure",),

@@ -12,9 +12,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from conformance.commands import backends, bench, fixtures, report, run, shade
+from conformance.commands import backends, bench, expectations, fixtures, report, run, shade
 
-COMMANDS = (shade, bench, run, report, fixtures, backends)
+COMMANDS = (shade, bench, run, report, fixtures, expectations, backends)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -27,7 +27,31 @@ def add_subcommand(sub: Any) -> None:
     p.add_argument("--junit", default=None, metavar="FILE", help="also write JUnit XML")
     p.add_argument("-n", "--workers", default=None, help="pytest-xdist workers (e.g. 2 or auto)")
     p.add_argument("--pytest-args", default="", help="extra arguments passed to pytest, as one string")
+    add_expectation_arguments(p)
     p.set_defaults(func=run_command)
+
+
+def add_expectation_arguments(p: argparse.ArgumentParser) -> None:
+    """--expectations FILE, --no-expectations, --allow-fixed (litmus run and litmus fixtures check)."""
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--expectations", default=None, metavar="FILE",
+                       help="known deviations to recognise, for any backend (default: the built-in file for the "
+                       "backend's name; format: docs/expectations.md)")
+    group.add_argument("--no-expectations", action="store_true",
+                       help="recognise no known deviation: the raw view, every deviation a failure")
+    p.add_argument("--allow-fixed", action="store_true",
+                   help="a known deviation whose minimal scene now passes is reported as fixed, not a failure")
+
+
+def expectation_problem(args: argparse.Namespace) -> str:
+    """The usage error for an expectations file that cannot be used, or ""."""
+    from conformance.expectations import ExpectationsError, choose_expectations
+
+    try:
+        choose_expectations(args.backend, args.expectations, args.no_expectations)
+    except ExpectationsError as exc:
+        return f"--expectations: {exc}"
+    return ""
 
 
 def _unknown_features(names: list[str]) -> str:
@@ -43,8 +67,8 @@ def run_command(args: argparse.Namespace) -> int:
     import pytest
 
     features = [f.strip() for f in args.features.split(",") if f.strip()]
-    if problem := _unknown_features(features):
-        print(problem, file=sys.stderr)
+    if problem := _unknown_features(features) or expectation_problem(args):
+        print(f"litmus run: {problem}" if problem.startswith("--exp") else problem, file=sys.stderr)
         return 2
     stamp = time.strftime("%Y%m%d-%H%M%S")
     safe_backend = "".join(c if c.isalnum() or c in "-_." else "_" for c in args.backend)
@@ -53,8 +77,13 @@ def run_command(args: argparse.Namespace) -> int:
     for old in report_dir.glob("results*.jsonl"):
         old.unlink()
     command = ["litmus", "run", *sys.argv[2:]] if sys.argv[1:2] == ["run"] else ["litmus", "run"]
+    from conformance.expectations import choose_expectations
+
+    expectations = choose_expectations(args.backend, args.expectations, args.no_expectations)
     meta = {
         "backend": args.backend, "profile": args.profile, "features": features or list(FEATURES),
+        "expectations": {"source": expectations.source, "deviations": [d.name for d in expectations.deviations],
+                         "allow_fixed": args.allow_fixed},
         "probes": args.probe or list(PROBES), "command": " ".join(shlex.quote(c) for c in command),
         "started": time.time(), "litmus_version": package_version("litmus"),
         "libraries": {name: package_version(name) for name in ("numpy", "hypothesis", "pytest", "PyOpenGL", "mpmath")},
@@ -70,6 +99,12 @@ def run_command(args: argparse.Namespace) -> int:
         pytest_args += ["--junitxml", args.junit]
     if args.workers:
         pytest_args += ["-n", str(args.workers)]
+    if args.expectations:
+        pytest_args += ["--litmus-expectations", args.expectations]
+    if args.no_expectations:
+        pytest_args.append("--litmus-no-expectations")
+    if args.allow_fixed:
+        pytest_args.append("--litmus-allow-fixed")
     pytest_args += shlex.split(args.pytest_args)
     pytest_args.append("--litmus-no-final-report")  # written below, with the wall time
     started = time.time()
