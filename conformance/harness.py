@@ -277,7 +277,8 @@ class Check:
             if fixed:
                 source = self.session.expectations.source or "the expectations"
                 detail = (f"deviation {deviation.name!r} is fixed: its minimal scene matches GL 2.1 on the "
-                          f"{exact.probe} probe; remove it from {source} (or pass --allow-fixed)")
+                          f"{exact.probe} probe; remove it from {source}"
+                          + (" (allowed by --allow-fixed)" if self.session.allow_fixed else " (or pass --allow-fixed)"))
                 judgement = replace(exact, status=Status.PASS if self.session.allow_fixed else Status.FAIL,
                                     detail=detail)
             self._record(scene, judgement, result, deviation=deviation.name, fixed=fixed)
@@ -289,7 +290,7 @@ class Check:
     def _record(self, scene: Scene, judgement: Judgement, result: Any, **extra: Any) -> None:
         record: dict[str, Any] = {"type": "case", "feature": self.feature, "test": self.test,
                                   "backend": self.session.backend_name, **judgement.as_dict(), **extra}
-        if self.failed:
+        if self.failed and not _final_example():
             record["shrinking"] = True  # hypothesis's attempt to shrink a failure already raised: not a new case
         if judgement.status != Status.PASS:
             key = self.test + "/" + judgement.probe
@@ -302,6 +303,15 @@ class Check:
             if isinstance(judgement, PixelJudgement) and judgement.expected_image is not None:
                 record["images"] = self.session.save_images(judgement, result.image)
         self.session.recorder.write(record)
+
+
+def _final_example() -> bool:
+    """Whether hypothesis is running the example it will report (the minimal one), not a shrinking attempt."""
+    try:
+        from hypothesis.control import current_build_context, currently_in_test_context
+    except ImportError:  # pragma: no cover
+        return False
+    return currently_in_test_context() and bool(getattr(current_build_context(), "is_final", False))
 
 
 def _target(judgement: Judgement) -> None:

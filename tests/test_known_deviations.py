@@ -49,7 +49,7 @@ def test_an_extra_error_inside_a_known_deviation_is_a_new_failure(tmp_path: Path
                                     "--expectations", MESA_EXPECTATIONS)
     assert code == 1, out
     assert summary["new_failures"].get("specular_exponent", 0) > 0, out
-    assert "new failures (specular_exponent" in out
+    assert "new failure" in out and "(specular_exponent " in out
 
 
 def test_an_error_elsewhere_is_a_new_failure(tmp_path: Path) -> None:

@@ -7,13 +7,19 @@ expected/observed slider, the magnifier and the filters).
 
 One run in directory D::
 
-    D/index.html            run information, conformance matrix, ambiguity, crashes, charts, minimal scenes
+    D/index.html            the summary (tests, new failures, known deviations, fixed ones, ambiguous, cases and
+                            shrinking attempts), the conformance matrix, new failures by feature, then each known
+                            deviation of the run's expectations with its cases, ambiguity, crashes, charts, run
+                            information
     D/features/<f>.html     every non-passing case of feature f on its own anchor (the first MAX_FAILURES_SHOWN
-                            in full, the rest listed)
+                            in full, the rest listed); a known case names its deviations and shows the model's
+                            prediction beside GL 2.1's and the observation
     D/scenes/ heat/ pixels/ charts/ static/    scenes as JSON, heatmaps, pixel values, charts, CSS and JS
     D/images/ bench/        written by the harness and by ``litmus bench`` (copied when D is a new directory)
 
-Several runs: OUT/index.html compares them (changes first) and OUT/runs/<k>-<label>/ holds each run's report.
+Several runs: OUT/index.html compares them (changes first, known to fail among the regressions; then each
+deviation's known cases and each feature's new failures per run) and OUT/runs/<k>-<label>/ holds each run's
+report.
 """
 
 from __future__ import annotations
@@ -22,12 +28,11 @@ import json
 import os
 import shutil
 import time
-from collections import Counter
 from pathlib import Path
 from typing import Any
 
 from conformance.report import charts, images, summary
-from conformance.report.load import DERIVED_FIELDS, KEPT_FIELDS, ReportInputError, RunData, load_run
+from conformance.report.load import DERIVED_FIELDS, KEPT_FIELDS, ReportInputError, RunData, load_run, run_expectations
 from conformance.versions import package_version
 from conformance.vocabulary import CHECKS, FEATURES, Status
 from oracle.scene_json import json_text
@@ -68,6 +73,7 @@ def _environment():  # -> jinja2.Environment
     env.filters["fmt"] = lambda v, spec="%.6g": "—" if v is None else spec % v
     env.filters["vec"] = lambda vs, spec="%.6f": " ".join(spec % v for v in (vs or []))
     env.filters["when"] = lambda t: time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime(t)) if t else "—"
+    env.filters["anchor"] = lambda name: "".join(ch if ch.isalnum() or ch in "-_" else "-" for ch in str(name))
     return env
 
 
@@ -112,8 +118,11 @@ def _prepare_cases(data: RunData, out: Path, backend: str) -> dict[str, list[dic
                 continue
             c["shown"] = True
             c["rule_numbers"] = summary.rule_numbers(c)
-            c["show_rule"] = c["status"] in ("pass", "fail", "ambiguous")
-            c["problem"] = summary.problem(c) if c["status"] in summary.PROBLEM_STATUSES else None
+            c["show_rule"] = c["status"] in ("pass", "fail", "ambiguous") or (
+                c["status"] == summary.KNOWN and c.get("exact_status") == "fail")
+            c["has_predicted"] = any(m.get("predicted") for m in c.get("mismatches") or [])
+            c["problem"] = summary.problem(c) if (c.get("exact_status") or c["status"]) in summary.PROBLEM_STATUSES \
+                else None
             if "scene" in c:
                 c["scene_text"] = json_text(c["scene"])
                 c["c_source"] = _c_source(c["scene"], f"litmus: {c['status']} of {c['test']} ({c['probe']} probe) on "
@@ -165,46 +174,39 @@ def _run_info(data: RunData) -> dict[str, Any]:
             "sources": data.sources}
 
 
-def _totals(cases: list[dict[str, Any]]) -> dict[str, int]:
-    return dict(Counter(c["status"] for c in cases))
-
-
-def _summary_line(cases: list[dict[str, Any]]) -> str:
-    totals = _totals(cases)
-    return ", ".join(f"{n} {s}" for s, n in sorted(totals.items(), key=lambda kv: Status.from_label(kv[0]))) \
-        or "no cases"
-
-
 def render_run(data: RunData, out: Path, *, charts_too: bool = True, up: str = "") -> str:
     """Write one run's report into ``out`` (index, feature pages, results.json); return a one-line summary."""
     out.mkdir(parents=True, exist_ok=True)
     _copy_inputs(data, out)
     _copy_static(out)
-    from conformance.expectations import load_expectations
-
     backend = data.backend
     failures = _prepare_cases(data, out, backend)
     error_chart = charts_too and charts.error_distribution(data.cases, out / "charts" / "errors.svg")
     bench, bench_problems = charts.bench_charts(out)
     info = _run_info(data)
-    known = load_expectations(backend)["deviations"] if backend else []
-    context = {"run": info, "known": known, "probes": CHECKS, "statuses": [s.label for s in Status],
-               "totals": _totals(data.cases), "matrix": summary.matrix(data.cases), "failures": failures,
+    run_summary = summary.run_summary(data.cases, data.tests)
+    expectations = run_expectations(data)
+    known = summary.known_deviations(data.cases, expectations["deviations"], expectations["entries"])
+    context = {"run": info, "known": known, "expectations": expectations, "probes": CHECKS,
+               "statuses": [s.label for s in Status], "totals": summary.totals(data.cases),
+               "matrix": summary.matrix(data.cases), "failures": failures,
+               "new_failures": summary.new_failures(data.cases), "tests_recorded": bool(data.tests),
                "ambiguity": summary.ambiguity(data.cases), "features_described": FEATURES,
                "problems": [c for c in data.cases if c["status"] in summary.PROBLEM_STATUSES],
                "error_chart": "charts/errors.svg" if error_chart else None, "bench": bench,
                "bench_problems": bench_problems, "generated": time.time(), "max_shown": MAX_FAILURES_SHOWN,
-               "up": up, "n_cases": len(data.cases)}
+               "up": up, "n_cases": len(data.cases), "summary": run_summary,
+               "verdict": summary.run_verdict(run_summary, data.cases)}
     env = _environment()
     if charts_too:  # the merged results; a rewrite during the run leaves them to the end
         stored = [{k: v for k, v in c.items() if k in KEPT_FIELDS or k not in DERIVED_FIELDS} for c in data.cases]
-        _write(out / "results.json", json.dumps({"run": data.meta, "backends": data.runs, "cases": stored},
-                                                default=str))
+        _write(out / "results.json", json.dumps({"run": data.meta, "summary": run_summary, "backends": data.runs,
+                                                 "tests": data.tests, "cases": stored}, default=str))
     for feature, items in failures.items():
         _write(out / "features" / f"{feature}.html",
                env.get_template("feature.html.j2").render(root="../", feature=feature, items=items, **context))
     _write(out / "index.html", env.get_template("index.html.j2").render(root="", **context))
-    return _summary_line(data.cases)
+    return summary.summary_text(run_summary)
 
 
 def write_report(report_dir: Path, wall_s: float | None = None, *, final: bool = True) -> str:
@@ -240,14 +242,18 @@ def build_report(inputs: list[Path], out: Path) -> str:
     for k, data in enumerate(loaded):
         folder = _label(data, k)
         line = render_run(data, out / "runs" / folder, up="../../")
+        expectations = run_expectations(data)
         runs.append({"folder": f"runs/{folder}", "label": f"{k + 1}: {data.backend or data.label}",
                      "run": _run_info(data), "matrix": summary.matrix(data.cases), "summary": line,
-                     "source": str(inputs[k])})
+                     "counts": summary.run_summary(data.cases, data.tests), "source": str(inputs[k]),
+                     "expectations": expectations,
+                     "deviations": expectations["deviations"] if expectations["recorded"] else None})
     comparisons = [{"before": runs[k - 1], "after": runs[k], **summary.changes(loaded[k - 1].cases, loaded[k].cases)}
                    for k in range(1, len(runs))]
     features = sorted({f for r in runs for f in r["matrix"]})
+    tables = summary.per_run_tables([{"summary": r["counts"], "deviations": r["deviations"]} for r in runs])
     html = _environment().get_template("compare.html.j2").render(
-        root="", runs=runs, comparisons=comparisons, features=features, probes=CHECKS,
+        root="", runs=runs, comparisons=comparisons, features=features, probes=CHECKS, tables=tables,
         statuses=[s.label for s in Status], generated=time.time())
     _write(out / "index.html", html)
     return "; ".join(f"{r['label']}: {r['summary']}" for r in runs)

@@ -9,15 +9,18 @@ from typing import Any
 import numpy as np
 
 RATIO_FLOOR = 1e-4  # a value judged exactly equal is drawn here on the log scale
-STATUS_COLOURS = {"pass": "#3a9a3a", "ambiguous": "#d4a000", "fail": "#c62828"}
+STATUS_COLOURS = {"pass": "#3a9a3a", "ambiguous": "#d4a000", "known": "#2462a8", "fail": "#c62828"}
 
 
 def error_distribution(cases: list[dict[str, Any]], path: Path) -> bool:
-    """Worst |observed - expected| / tolerance of every judged case, one row per feature, log scale.
+    """Worst |observed - expected| / tolerance of every judged case, one row per feature, log scale. Known cases
+    are drawn at their distance from GL 2.1 (beyond 1: the exact verdict failed); hypothesis's shrinking attempts
+    are left out.
 
     Returns False (and writes nothing) when no case has a ratio to show.
     """
-    judged = [c for c in cases if c["status"] in STATUS_COLOURS and c.get("worst_ratio") is not None]
+    judged = [c for c in cases if c["status"] in STATUS_COLOURS and c.get("worst_ratio") is not None
+              and not c.get("shrinking") and (c["status"] != "known" or c.get("exact_status") == "fail")]
     if not judged:
         return False
     from matplotlib.figure import Figure  # the object API: no pyplot, no GUI backend, Agg/SVG canvases only
@@ -44,7 +47,7 @@ def error_distribution(cases: list[dict[str, Any]], path: Path) -> bool:
     ax.set_ylim(len(features) - 0.5, -1.0)
     ax.set_xlabel(f"worst |observed − expected| / tolerance per case (log; {RATIO_FLOOR:g} = exact)", fontsize=8)
     ax.grid(axis="x", which="major", alpha=0.3)
-    ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=3, frameon=False)
+    ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=4, frameon=False)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, format="svg")
     return True

@@ -6,6 +6,7 @@ else that is not a litmus results record is an error naming the file and line.
 
 from __future__ import annotations
 
+import contextlib
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,7 +17,7 @@ from conformance.vocabulary import Status
 CASE_FIELDS = ("feature", "test", "probe", "status")
 # added by the report itself: dropped when a results.json is re-read (those in KEPT_FIELDS are also written to it)
 DERIVED_FIELDS = ("id", "minimal", "shown", "scene_file", "scene_text", "c_source", "replay", "page", "heatmap",
-                  "pixels_js", "rule_numbers", "show_rule", "problem", "worst_values", "has_limit")
+                  "pixels_js", "rule_numbers", "show_rule", "problem", "worst_values", "has_limit", "has_predicted")
 KEPT_FIELDS = ("id", "page", "minimal", "scene_file", "replay")
 
 
@@ -32,6 +33,7 @@ class RunData:
     base: Path  # the directory image and bench paths are relative to
     meta: dict[str, Any] = field(default_factory=dict)  # run.json: backend, profile, command, started, wall_s
     runs: list[dict[str, Any]] = field(default_factory=list)  # "run" records: GL strings, host, libraries
+    tests: list[dict[str, Any]] = field(default_factory=list)  # "test" records: a suite test's outcome
     cases: list[dict[str, Any]] = field(default_factory=list)
     torn_lines: int = 0  # torn last lines skipped (a killed run)
     # how often, and for how long, the run rewrote its report as it went (summed over worker processes)
@@ -46,7 +48,7 @@ class RunData:
 def _check_case(record: Any, where: str) -> None:
     if not isinstance(record, dict):
         raise ReportInputError(f"{where}: not a litmus results record (a JSON object was expected)")
-    if record.get("type") in ("run", "report_rewrites"):
+    if record.get("type") in ("run", "report_rewrites", "test"):
         return
     missing = [k for k in CASE_FIELDS if k not in record]
     if record.get("type") != "case" or missing:
@@ -81,7 +83,7 @@ def _read_jsonl(path: Path, data: RunData) -> None:
             for key in data.report_rewrites:
                 data.report_rewrites[key] += float(record.get(key) or 0.0)
         else:
-            (data.runs if record.get("type") == "run" else data.cases).append(record)
+            {"run": data.runs, "test": data.tests}.get(record.get("type"), data.cases).append(record)
     data.sources.append(str(path))
 
 
@@ -128,8 +130,68 @@ def load_run(path: Path, label: str | None = None, *, allow_empty: bool = False)
         raise ReportInputError(f"{path}: not a litmus results.json (expected an object with 'run', 'backends' "
                                "and a list 'cases')")
     data = RunData(label or path.parent.name, path.parent, meta=dict(stored.get("run") or {}),
-                   runs=list(stored.get("backends") or []), sources=[str(path)])
+                   runs=list(stored.get("backends") or []), tests=list(stored.get("tests") or []),
+                   sources=[str(path)])
     for k, case in enumerate(stored["cases"]):
         _check_case(case, f"{path}, cases[{k}]")
         data.cases.append({key: v for key, v in case.items() if key not in DERIVED_FIELDS})
     return data
+
+
+def run_expectations(data: RunData) -> dict[str, Any]:
+    """The expectations a run judged with, as run.json recorded them, with each deviation's entry as written.
+
+    {recorded: whether run.json says (an older run, or plain pytest without ``litmus run``, does not), source,
+    deviations: the names, allow_fixed, entries: name -> the file's entry (summary, cause, model or test/probe),
+    note: why entries are missing, if they are}. The entries are read again from the source: the built-in file
+    of the backend, or the file given; a source that no longer exists or cannot be read leaves names only.
+    """
+    recorded = data.meta.get("expectations")
+    if not isinstance(recorded, dict):
+        out = {"recorded": False, "source": "", "deviations": [], "allow_fixed": False, "entries": {}, "note": ""}
+        if any(c.get("known") or c.get("deviation") for c in data.cases) and data.backend:
+            with contextlib.suppress(Exception):  # plain pytest writes no run.json: the built-in file is likeliest
+                out["entries"] = _entries(f"conformance/expectations/{data.backend}.json", data.backend)
+            out["note"] = ("run.json does not say which expectations this run used: the entries shown are the "
+                           "built-in ones of the same name, where there are any")
+        return out
+    source = str(recorded.get("source") or "")
+    names = [str(n) for n in recorded.get("deviations") or []]
+    out = {"recorded": True, "source": source, "deviations": names, "allow_fixed": bool(recorded.get("allow_fixed")),
+           "entries": {}, "note": ""}
+    if not source:
+        return out
+    try:
+        entries = _entries(source, data.backend)
+    except Exception as exc:  # the report must not die on a file that changed or went away since the run
+        out["note"] = f"{source} could not be read again ({type(exc).__name__}: {exc}): names only"
+        return out
+    out["entries"] = {n: entries[n] for n in names if n in entries}
+    missing = [n for n in names if n not in entries]
+    if missing:
+        out["note"] = f"{source} no longer has {', '.join(missing)}: names only for those"
+    return out
+
+
+def _entries(source: str, backend: str) -> dict[str, dict[str, Any]]:
+    """name -> entry as written, from the built-in file (its source is named as builtin_expectations names it)
+    or a file; validated where it still parses, else read as plain JSON (a model since renamed in the oracle
+    does not hide a deviation's summary)."""
+    from conformance.expectations import (
+        ExpectationsError,
+        builtin_expectations,
+        load_expectations,
+        read_expectations,
+    )
+
+    builtin = source == f"conformance/expectations/{backend}.json"
+    if builtin and not load_expectations(backend)["deviations"]:
+        raise FileNotFoundError("no built-in file for this backend")
+    if not builtin and not Path(source).is_file():
+        raise FileNotFoundError("no such file")
+    try:
+        parsed = builtin_expectations(backend) if builtin else read_expectations(source)
+        return {d.name: dict(d.raw or {}) for d in parsed.deviations}
+    except (ExpectationsError, ImportError):
+        raw = load_expectations(backend) if builtin else json.loads(Path(source).read_text(encoding="utf-8"))
+        return {e["name"]: e for e in raw.get("deviations") or [] if isinstance(e, dict) and "name" in e}

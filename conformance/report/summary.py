@@ -13,47 +13,135 @@ from conformance.vocabulary import PIXEL_COUNT_FRACTION, Status
 from conformance.vocabulary import TOLERANCE_FLOOR as FLOOR
 
 PROBLEM_STATUSES = ("crash", "timeout", "gl-error")
+KNOWN = Status.KNOWN.label
 
 
 def status_of(case: dict[str, Any]) -> Status:
     return Status.from_label(case["status"])
 
 
+def distinct(cases: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The cases themselves, without hypothesis's attempts to shrink a failure it had already raised."""
+    return [c for c in cases if not c.get("shrinking")]
+
+
+def totals(cases: list[dict[str, Any]]) -> dict[str, int]:
+    """Distinct cases by verdict (shrinking attempts are counted apart, by run_summary)."""
+    return dict(Counter(c["status"] for c in distinct(cases)))
+
+
+def is_new_failure(case: dict[str, Any]) -> bool:
+    """A failure no expectation explains: fail, gl-error, timeout or crash, not the replay of a fixed deviation
+    (that one is reported as fixed)."""
+    return status_of(case) >= Status.FAIL and not case.get("fixed")
+
+
 def matrix(cases: list[dict[str, Any]]) -> dict[str, dict[str, dict[str, Any]]]:
-    """feature -> probe -> {counts by status, worst ratio among judged values, worst status}."""
+    """feature -> probe -> {distinct cases by status, shrinking attempts, worst ratio among judged values, worst
+    status}. The worst ratio and status take the shrinking attempts in too: they are failures all the same."""
     cells: dict[str, dict[str, dict[str, Any]]] = defaultdict(dict)
     for c in cases:
-        cell = cells[c["feature"]].setdefault(c["probe"], {"counts": Counter(), "worst": 0.0,
-                                                           "status": Status.PASS.label, "cases": 0})
-        cell["counts"][c["status"]] += 1
-        cell["cases"] += 1
+        cell = cells[c["feature"]].setdefault(c["probe"], {"counts": Counter(), "worst": 0.0, "shrinking": 0,
+                                                           "fixed": 0, "status": Status.PASS.label, "cases": 0,
+                                                           "model_worst": None})
+        cell["fixed"] += 1 if c.get("fixed") else 0
+        if c.get("shrinking"):
+            cell["shrinking"] += 1
+        else:
+            cell["counts"][c["status"]] += 1
+            cell["cases"] += 1
         ratio = c.get("worst_ratio") or 0.0
         if c["status"] in ("pass", "fail", "ambiguous") and ratio > cell["worst"]:
             cell["worst"] = ratio
+        if c["status"] == KNOWN and c.get("model_worst_ratio") is not None:  # a known case's distance from its model
+            cell["model_worst"] = max(cell["model_worst"] or 0.0, c["model_worst_ratio"])
         if status_of(c) > Status.from_label(cell["status"]):
             cell["status"] = c["status"]
     return dict(cells)
 
 
 def mark_minimal(cases: list[dict[str, Any]]) -> None:
-    """Hypothesis replays the minimal failing example last: that record of each (test, probe) is the minimal."""
+    """Hypothesis replays the minimal failing example last: that record of each (test, probe) is the minimal.
+    A known deviation's replay is not hypothesis's: its scene is minimal by construction, and not marked."""
     last: dict[tuple[str, str], int] = {}
     for k, c in enumerate(cases):
-        if c["status"] == "fail" and "scene" in c:
+        if c["status"] == "fail" and "scene" in c and not c.get("deviation"):
             last[(c["test"], c["probe"])] = k
     for k, c in enumerate(cases):
         c["minimal"] = last.get((c["test"], c["probe"])) == k
 
 
+def _order(c: dict[str, Any]) -> tuple:
+    return (not c.get("minimal"), -status_of(c), bool(c.get("shrinking")), -(c.get("worst_ratio") or 0.0))
+
+
 def failures_by_feature(cases: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
-    """Non-passing cases per feature, minimal scenes first, then by status (worst first) and ratio."""
+    """Non-passing cases per feature (a fixed deviation's replay too, whatever its status), minimal scenes first,
+    then by status (worst first), distinct cases before shrinking attempts, and ratio."""
     out: dict[str, list[dict[str, Any]]] = defaultdict(list)
     for c in cases:
-        if c["status"] != "pass":
+        if c["status"] != "pass" or c.get("fixed"):
             out[c["feature"]].append(c)
     for items in out.values():
-        items.sort(key=lambda c: (not c.get("minimal"), -status_of(c), -(c.get("worst_ratio") or 0.0)))
+        items.sort(key=_order)
     return dict(out)
+
+
+def new_failures(cases: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """feature -> {distinct new failures, shrinking attempts among them, the cases (minimal first)}."""
+    out: dict[str, dict[str, Any]] = {}
+    for c in cases:
+        if is_new_failure(c):
+            entry = out.setdefault(c["feature"], {"cases": 0, "shrinking": 0, "items": []})
+            entry["shrinking" if c.get("shrinking") else "cases"] += 1
+            entry["items"].append(c)
+    for entry in out.values():
+        entry["items"].sort(key=_order)
+    return dict(sorted(out.items()))
+
+
+def coarse_text(entry: dict[str, Any]) -> str:
+    """What a coarse expectation (no model) masks, in words."""
+    probe = entry.get("probe") or ""
+    return f"coarse: masks any failure of {entry.get('test') or '?'} / {probe or 'every probe'}"
+
+
+CASE_LINKS = 8  # per deviation and feature on the index; the rest are on the feature page
+
+
+def known_deviations(cases: list[dict[str, Any]], names: list[str],
+                     entries: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
+    """Each deviation of the run's expectations (and any other a case names), with its known cases in this run.
+
+    ``entries``: the expectations file's entries by name, as written ({} where the file could not be read).
+    Per deviation: its distinct known cases (alone or in a combination), those per feature, its replay records,
+    and its state: fixed, reproduced, replay-failed (the minimal scene gave another wrong value) or not seen.
+    """
+    order = list(dict.fromkeys([*names, *(n for c in cases for n in (c.get("known") or [])),
+                                *(c["deviation"] for c in cases if c.get("deviation"))]))
+    out = []
+    for name in order:
+        entry = entries.get(name) or {}
+        mine = [c for c in distinct(cases) if c["status"] == KNOWN and name in (c.get("known") or [])]
+        by_feature: dict[str, list[dict[str, Any]]] = defaultdict(list)
+        for c in mine:
+            by_feature[c["feature"]].append(c)
+        replays = [c for c in cases if c.get("deviation") == name]
+        fixed = any(c.get("fixed") for c in replays)
+        failed = [c for c in replays if is_new_failure(c)]
+        coarse = (bool(entry) and not entry.get("model")) or any(c.get("coarse") for c in mine)
+        model = coarse_text(entry) if coarse and entry else ", ".join(entry.get("model") or [])
+        out.append({
+            "name": name, "entry": entry, "listed": name in names, "feature": entry.get("feature", ""),
+            "summary": entry.get("summary", ""), "cause": entry.get("cause", ""), "model": model, "coarse": coarse,
+            "expected": str(entry.get("expected") or ""), "observed": str(entry.get("observed") or ""),
+            "cases": len(mine), "alone": sum(1 for c in mine if len(c.get("known") or []) == 1),
+            "combinations": dict(Counter("+".join(c["known"]) for c in mine if len(c["known"]) > 1)),
+            "by_feature": dict(sorted(by_feature.items())), "replays": replays, "fixed": fixed,
+            "fixed_detail": next((c.get("detail") or "" for c in replays if c.get("fixed")), ""),
+            "state": "fixed" if fixed else "replay-failed" if failed else "reproduced" if mine else "not-seen",
+        })
+    return out
 
 
 def ambiguity(cases: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -99,8 +187,10 @@ def problem(case: dict[str, Any]) -> dict[str, str]:
 
 
 def rule_numbers(case: dict[str, Any]) -> list[str]:
-    """The tolerance rule's numbers at the worst recorded value, in words."""
+    """The tolerance rule's numbers at the worst recorded value, in words (a known case: against GL 2.1, then
+    against the model's prediction)."""
     lines = []
+    known = case["status"] == KNOWN
     if case["probe"] in ("feedback", "point"):
         failing = [m for m in case.get("mismatches") or [] if not m.get("reason")] or case.get("mismatches") or []
         if failing:
@@ -109,13 +199,20 @@ def rule_numbers(case: dict[str, Any]) -> list[str]:
             ch = max(range(len(diffs)), key=lambda i: diffs[i] / m["tolerance"][i] if m["tolerance"][i] else 0.0)
             name = "RGBA"[ch] if ch < 4 else str(ch)
             tol = m["tolerance"][ch]
+            if m.get("reason"):
+                verdict = f"but {m['reason']}: ambiguous"
+            else:
+                verdict = f"so GL 2.1's verdict is {case.get('exact_status') or 'fail'}" if known else "so it fails"
             lines.append(f"worst: vertex {m['vertex']} ({m['face']}), channel {name}: |observed - expected| = "
                          f"{diffs[ch]:.6g}; tolerance = {FLOOR:g} (floor) + B {max(tol - FLOOR, 0.0):.6g} "
                          f"(the oracle's bound for this vertex) = {tol:.6g}; ratio {m['ratio']:.4g}, "
-                         f"{'so it fails' if not m.get('reason') else 'but ' + m['reason'] + ': ambiguous'}")
+                         f"{verdict}")
         if case.get("vertices"):
             lines.append(f"{case.get('failed', 0)} of {case['vertices']} vertices beyond their tolerance, "
                          f"{case.get('ambiguous', 0)} ambiguous")
+    if known and case.get("model_worst_ratio") is not None:
+        lines.append(f"against the prediction of {' + '.join(case.get('known') or [])}: worst |observed - "
+                     f"predicted| / tolerance = {case['model_worst_ratio']:.4g}, within the model's tolerance: known")
     return lines
 
 
@@ -150,11 +247,15 @@ def case_key(case: dict[str, Any]) -> tuple[str, str, str]:
 
 
 def outcomes(cases: list[dict[str, Any]]) -> dict[tuple[str, str, str], dict[str, Any]]:
-    """Per key: the worst status over its cases, the worst ratio, how many cases, a case to link to."""
+    """Per key: the worst status over its cases, the worst ratio, how many distinct cases, a case to link to,
+    and the deviations its known cases were known under."""
     out: dict[tuple[str, str, str], dict[str, Any]] = {}
     for c in cases:
-        o = out.setdefault(case_key(c), {"status": Status.PASS, "worst": 0.0, "cases": 0, "case": None})
-        o["cases"] += 1
+        o = out.setdefault(case_key(c), {"status": Status.PASS, "worst": 0.0, "cases": 0, "case": None,
+                                         "known": []})
+        o["cases"] += 0 if c.get("shrinking") else 1
+        if c["status"] == KNOWN:
+            o["known"] = sorted({*o["known"], *(c.get("known") or [])})
         if status_of(c) > o["status"] or o["case"] is None:
             o["status"] = max(o["status"], status_of(c))
             o["case"] = c
@@ -164,12 +265,18 @@ def outcomes(cases: list[dict[str, Any]]) -> dict[tuple[str, str, str], dict[str
 
 
 def changes(before: list[dict[str, Any]], after: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
-    """piglit-style changes from one run to the next: regressions, fixes, new failures, no longer run."""
+    """piglit-style changes from one run to the next: regressions, fixes, new failures, no longer run.
+
+    Known sits between unsupported and fail, so a key whose cases go from known to fail (no deviation explains
+    them any more) is a regression, and one from fail to known a fix; such rows say so (``was_known``,
+    ``now_known``)."""
     old, new = outcomes(before), outcomes(after)
     out: dict[str, list[dict[str, Any]]] = {"regressions": [], "fixes": [], "new_failures": [], "not_run": []}
     for key in sorted(set(old) | set(new)):
         o, n = old.get(key), new.get(key)
-        row = {"feature": key[0], "test": key[1], "probe": key[2], "old": o, "new": n}
+        row = {"feature": key[0], "test": key[1], "probe": key[2], "old": o, "new": n,
+               "was_known": bool(o and n and o["status"] == Status.KNOWN and n["status"] >= Status.FAIL),
+               "now_known": bool(o and n and o["status"] >= Status.FAIL and n["status"] == Status.KNOWN)}
         if o is None:
             if n["status"] >= Status.FAIL:
                 out["new_failures"].append(row)
@@ -180,3 +287,77 @@ def changes(before: list[dict[str, Any]], after: list[dict[str, Any]]) -> dict[s
         elif n["status"] < o["status"]:
             out["fixes"].append(row)
     return out
+
+
+def per_run_tables(runs: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+    """For a comparison: each deviation's known-case count per run, and each feature's new failures per run.
+
+    ``runs``: per run {"summary": run_summary(...), "deviations": the names its expectations listed, or None
+    where the run recorded no expectations}. A cell is {"count", "fixed", "listed"} (None: the run recorded no
+    expectations and no case names it).
+    """
+    names = list(dict.fromkeys(n for r in runs for n in [*(r["deviations"] or []), *r["summary"]["known"],
+                                                         *r["summary"]["fixed"]]))
+    deviations = []
+    for name in names:
+        cells = []
+        for r in runs:
+            listed = r["deviations"] is not None and name in r["deviations"]
+            count = r["summary"]["known"].get(name, 0)
+            fixed = name in r["summary"]["fixed"]
+            cells.append({"count": count, "fixed": fixed, "listed": listed}
+                         if listed or count or fixed or r["deviations"] is not None else None)
+        deviations.append({"name": name, "cells": cells})
+    features = sorted({f for r in runs for f in r["summary"]["new_failures"]})
+    failures = [{"feature": f, "counts": [r["summary"]["new_failures"].get(f, 0) for r in runs]} for f in features]
+    return {"deviations": deviations, "new_failures": failures}
+
+
+def run_summary(cases: list[dict[str, Any]], tests: list[dict[str, Any]]) -> dict[str, Any]:
+    """What a reader counts: tests passed and failed, new failures by feature, each known deviation with its
+    cases, fixed deviations, ambiguous cases; hypothesis's shrinking attempts apart from the distinct cases."""
+    distinct = [c for c in cases if not c.get("shrinking")]
+    new = Counter(c["feature"] for c in distinct if status_of(c) >= Status.FAIL and not c.get("fixed"))
+    known: Counter[str] = Counter()
+    for c in distinct:
+        if c["status"] == Status.KNOWN.label:
+            known.update(c.get("known") or [])
+    outcomes = Counter(t["outcome"] for t in tests)
+    return {"tests": {"passed": outcomes.get("passed", 0), "failed": outcomes.get("failed", 0),
+                      "skipped": outcomes.get("skipped", 0)},
+            "cases": len(distinct), "shrinking_attempts": len(cases) - len(distinct),
+            "new_failures": dict(sorted(new.items())), "known": dict(sorted(known.items())),
+            "fixed": sorted({c["deviation"] for c in cases if c.get("fixed")}),
+            "ambiguous": sum(1 for c in distinct if c["status"] == Status.AMBIGUOUS.label)}
+
+
+def run_verdict(s: dict[str, Any], cases: list[dict[str, Any]]) -> dict[str, Any]:
+    """Whether the run fails, as its exit status says (docs/expectations.md), and why, in words."""
+    reasons = []
+    new = sum(s["new_failures"].values())
+    if new:
+        reasons.append(f"{new} new failure{'s' if new != 1 else ''}")
+    failing_fixed = sorted({c["deviation"] for c in cases if c.get("fixed") and status_of(c) >= Status.FAIL})
+    if failing_fixed:
+        reasons.append(f"{len(failing_fixed)} fixed deviation{'s' if len(failing_fixed) != 1 else ''} still in the "
+                       "expectations")
+    if s["tests"]["failed"] and not reasons:
+        reasons.append(f"{s['tests']['failed']} failed test{'s' if s['tests']['failed'] != 1 else ''}")
+    return {"fails": bool(reasons), "reasons": reasons}
+
+
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
+
+
+def summary_text(s: dict[str, Any]) -> str:
+    """run_summary as one line for the terminal."""
+    tests = f"{_count(s['tests']['passed'], 'test')} passed, {s['tests']['failed']} failed"
+    new = sum(s["new_failures"].values())
+    new_text = _count(new, "new failure") + (" (" + ", ".join(f"{f} {n}" for f, n in s["new_failures"].items())
+                                             + ")" if new else "")
+    known = _count(len(s["known"]), "known deviation") + " reproduced" + (
+        " (" + ", ".join(f"{k}: {_count(n, 'case')}" for k, n in s["known"].items()) + ")" if s["known"] else "")
+    fixed = f"{len(s['fixed'])} fixed" + (" (" + ", ".join(s["fixed"]) + ")" if s["fixed"] else "")
+    return (f"{tests}; {new_text}; {known}; {fixed}; {s['ambiguous']} ambiguous; {_count(s['cases'], 'case')} "
+            f"(+{_count(s['shrinking_attempts'], 'shrinking attempt')})")
