@@ -175,16 +175,20 @@ class Check:
                               test=self.test, shading=shading)
         self._record(scene, judgement, result)
         if judgement.status == Status.KNOWN:
-            name = "+".join(judgement.known)
-            self.known[name] = self.known.get(name, 0) + 1
-            if self.properties is not None:
-                self.properties[:] = [p for p in self.properties if p[0] != "litmus_known"]
-                self.properties.append(("litmus_known", "; ".join(f"{k}: {n}" for k, n in self.known.items())))
+            self._count_known(judgement)
             if judgement.model_worst_ratio is not None:  # steer by the distance from the model, not from GL 2.1
                 _target(replace(judgement, worst_ratio=judgement.model_worst_ratio))
         else:
             _target(judgement)
         return judgement
+
+    def _count_known(self, judgement: Judgement) -> None:
+        """Count a known case under its deviations' names, in the test's JUnit properties too."""
+        name = "+".join(judgement.known)
+        self.known[name] = self.known.get(name, 0) + 1
+        if self.properties is not None:
+            self.properties[:] = [p for p in self.properties if p[0] != "litmus_known"]
+            self.properties.append(("litmus_known", "; ".join(f"{k}: {n}" for k, n in self.known.items())))
 
     def _raise(self, scene: Scene, failing: Sequence[Judgement]) -> None:
         __tracebackhide__ = True
@@ -282,6 +286,8 @@ class Check:
                 judgement = replace(exact, status=Status.PASS if self.session.allow_fixed else Status.FAIL,
                                     detail=detail)
             self._record(scene, judgement, result, deviation=deviation.name, fixed=fixed)
+            if judgement.status == Status.KNOWN:
+                self._count_known(judgement)
             if judgement.status >= Status.FAIL:
                 failing.append(judgement)
         if failing:

@@ -42,7 +42,18 @@ def test_oracle_backend_passes_every_feature(tmp_path: Path) -> None:
     assert set(by_feature) == set(FEATURES), "every feature must have run"
     failing = {f: s for f, s in by_feature.items() if s & {"fail", "crash", "timeout", "gl-error"}}
     assert not failing
+    assert results["summary"]["known"] == {} and not any(c["status"] == "known" for c in results["cases"])
     assert (tmp_path / "report" / "index.html").is_file()
+
+
+def test_oracle_backend_with_mesa_expectations_shows_every_deviation_fixed(tmp_path: Path) -> None:
+    # the exact oracle has none of Mesa's deviations: each replay matches GL 2.1, nothing is known
+    code, results, log = litmus_run(tmp_path, "--backend", "oracle", "--features", "vertex_w,two_sided",
+                                    "--expectations", "conformance/expectations/osmesa-llvmpipe.json")
+    assert code == 1, log[-3000:]
+    assert results["summary"]["fixed"] == ["back-face-zero-shininess-lit-pow", "front-face-zero-shininess-two-sided",
+                                           "vertex-w-not-divided"]
+    assert results["summary"]["known"] == {} and results["summary"]["new_failures"] == {}
 
 
 @pytest.mark.parametrize(("defect", "feature"), [

@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
@@ -30,12 +31,23 @@ def wrapper(name: str) -> str:
 
 def test_mesa_as_it_is_passes_with_its_expectations(tmp_path: Path) -> None:
     code, summary, out = litmus_run(wrapper("MesaAsIs"), "specular_exponent,vertex_w", tmp_path / "r",
-                                    "--expectations", MESA_EXPECTATIONS)
+                                    "--expectations", MESA_EXPECTATIONS, "--junit", str(tmp_path / "junit.xml"))
     assert code == 0, out
     assert summary["new_failures"] == {} and summary["fixed"] == [], out
     assert {"shininess-0-attenuated-specular", "vertex-w-not-divided"} <= set(summary["known"]), out
     assert summary["tests"]["failed"] == 0 and summary["tests"]["passed"] > 0
     assert "known deviations reproduced" in out and "0 new failures" in out
+    # JUnit names each test's feature and the known deviations it reproduced, with their case counts
+    junit = ET.parse(tmp_path / "junit.xml").getroot()
+    known = {}
+    for case in junit.iter("testcase"):
+        props = {p.get("name"): p.get("value") for p in case.iter("property")}
+        assert props.get("litmus_feature") in ("specular_exponent", "vertex_w")
+        for part in filter(None, props.get("litmus_known", "").split("; ")):
+            names, n = part.rsplit(": ", 1)
+            for name in names.split("+"):  # a case two models explain together counts for both
+                known[name] = known.get(name, 0) + int(n)
+    assert known == summary["known"]
 
 
 def test_mesa_without_its_expectations_fails(tmp_path: Path) -> None:
