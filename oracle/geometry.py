@@ -57,22 +57,29 @@ def unit(v: Vec) -> tuple[Vec, np.ndarray]:
 class EyeGeometry:
     """Per-vertex eye-space quantities shared by every light and both faces."""
 
-    vertex: Vec  # V, divided by its eye-space w
+    vertex: Vec  # V, divided by its eye-space w (or with w dropped: eye_geometry(divide_w=False))
     normal: Vec  # n after the inverse-transpose, GL_RESCALE_NORMAL, GL_NORMALIZE (not otherwise unit)
     normal_length: t.Value
     normal_unit: Vec  # n / |n| (0 where n is 0): used for the numerically stable n.h
     undefined: dict[str, np.ndarray]  # per-vertex masks where the spec's result is undefined
 
 
-def eye_geometry(scene: Scene, model: t.ErrorModel | None, dtype: type = np.float64) -> EyeGeometry:
+def eye_geometry(scene: Scene, model: t.ErrorModel | None, dtype: type = np.float64, *,
+                 divide_w: bool = True) -> EyeGeometry:
+    """The per-vertex eye-space quantities. ``divide_w=False``: V is (M v).xyz, its w dropped instead of divided
+    out (the eye_w_undivided deviation, oracle/deviations.py); a w of 0 is then no undefined result."""
     v = scene.vertices
     n_vertices = len(v)
     pos = [t.track(v.position[:, k].astype(dtype), model) for k in range(4)]
     mv = matrix(scene.modelview)
     eye = transform4(mv, pos, model, dtype)
-    w_zero = t.value(eye[3]) == 0.0
-    w = t.where(w_zero, 1.0, eye[3])
-    vertex = (eye[0] / w, eye[1] / w, eye[2] / w)
+    if divide_w:
+        w_zero = t.value(eye[3]) == 0.0
+        w = t.where(w_zero, 1.0, eye[3])
+        vertex: Vec = (eye[0] / w, eye[1] / w, eye[2] / w)
+    else:
+        w_zero = np.zeros(n_vertices, dtype=bool)
+        vertex = (eye[0], eye[1], eye[2])
 
     c = cofactors3(mv)
     det = float(mv[0, :3] @ c[0, :])  # only its sign and whether it is zero are used untracked

@@ -23,19 +23,35 @@ either side when an input is within its error bound of the edge. With an ``Error
 those vertices and returns the envelope of both sides (``*_lo`` / ``*_hi``). Vertices where the spec's result
 is undefined (a light at the vertex, a zero normal under GL_NORMALIZE, a zero half vector, ...) are flagged
 separately and their envelope is the whole [0, 1].
+
+``shade(scene, deviations=(...))`` computes what a known deviating implementation computes instead (the models
+of oracle/deviations.py): a replaced specular factor in ``_light_face``, the undivided eye-space vertex in
+``eye_geometry``, the material held after colour-material switches in ``effective_material``, a back colour's
+free green and blue; each model's own discontinuities are flagged and enveloped like GL's.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Collection
+from dataclasses import dataclass, replace
+from typing import NamedTuple
 
 import numpy as np
 
 from oracle import tracked as t
+from oracle.deviations import (
+    COLOR_MATERIAL_SWITCH,
+    FLOAT32_LOG_MAX,
+    LIT_EXPONENT_LIMIT,
+    check_deviations,
+    light_has_attenuation,
+    shininess_is_zero,
+    stale_back_product,
+)
 from oracle.float32 import float32_scene
 from oracle.geometry import EyeGeometry, Vec, eye_geometry, eye_light, unit
 from oracle.gl_ranges import check_gl_ranges
-from oracle.scene import Light, Scene
+from oracle.scene import DEFAULT_COLOR, Light, Materials, Scene, effective_material
 from oracle.shading import (
     FACES,
     GUARANTEED_RANGE,
@@ -50,6 +66,11 @@ from oracle.shading import (
 )
 
 SPECULAR_FORMS = ("blinn", "phong")  # GL's half vector, and the lecture's reflection vector (R.V)^n
+# the deviation models (oracle/deviations.py) that replace a term of the lighting equation here
+SELF_POWER = "attenuated_zero_shininess_lit"
+W_UNDIVIDED = "eye_w_undivided"
+POW_ZERO = {"front": "zero_shininess_lit_pow_front", "back": "zero_shininess_lit_pow_back"}
+BACK_RED_ONLY = "back_light_product_red_only"
 
 
 def _pow_cos(a_minus_b: Vec, scale: t.Value, exponent: float) -> tuple[t.Value, t.Value]:
@@ -81,6 +102,57 @@ def _pow_cos(a_minus_b: Vec, scale: t.Value, exponent: float) -> tuple[t.Value, 
 def _cos_degrees(angle: float, model: t.ErrorModel | None, dtype: type) -> t.Value:
     """cos(angle degrees) as sin((90 - angle) degrees): exact at 90, accurate near it."""
     return t.rounded(dtype(np.sin(np.deg2rad(90.0 - angle))), model)
+
+
+# ----------------------------------------------------------------------------------------------------------
+# The deviation models' own terms (their description, conditions and constants are in oracle/deviations.py)
+
+
+class _SelfPower(NamedTuple):
+    """LIT's specular factor on (d, d, d, d): d^min(d, 128) for d > 0, capped at float32's largest value."""
+
+    factor: t.Value  # (N,), and 1 where d <= 0: the limit from d > 0, the other side of GL's gate
+    log_power: t.Value  # (N,) min(d, 128) ln d (0 where d <= 0)
+    positive: np.ndarray  # (N,) d > 0
+
+
+def _lit_self_power(d: t.Value) -> _SelfPower:
+    """d^clamp(d, -128, 128) for d = n.VP > 0 (llvmpipe's pow is exp2(y log2 x)), with tracked bounds.
+
+    The factor is capped at float32's largest value: beyond it Mesa has inf (``lit_overflow``), and the cap is
+    the finite side of that edge.
+    """
+    dv = t.value(d)
+    positive = dv > 0.0
+    base = t.where(positive, d, 1.0)
+    exponent = t.where(dv > LIT_EXPONENT_LIMIT, LIT_EXPONENT_LIMIT, base)
+    log_power = exponent * t.log(base)
+    capped = t.where(t.value(log_power) > FLOAT32_LOG_MAX, FLOAT32_LOG_MAX, log_power)
+    return _SelfPower(t.where(positive, t.exp(capped), 1.0), log_power, positive)
+
+
+def _lit_overflow(power: _SelfPower, scale: t.Value, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Where the term att * spot * d^d overflows float32 in Mesa (its log beyond FLOAT32_LOG_MAX), and where
+    that is within the error bound. d^d = inf overflows even where att * spot = 0 (0 * inf = NaN)."""
+    sv = np.broadcast_to(t.value(scale), (n,))
+    lift: t.Value = 0.0
+    if np.any(sv > 1.0):  # att * spot > 1 (attenuation below 1) can overflow a finite d^d
+        grown = sv > 1.0
+        lift = t.where(grown, t.log(t.where(grown, scale, 1.0)), 0.0)
+    total = power.log_power + lift
+    margin = t.value(total) - FLOAT32_LOG_MAX
+    overflow = power.positive & ((t.value(power.log_power) > FLOAT32_LOG_MAX) | (margin > 0.0))
+    edge = power.positive & (np.abs(margin) <= t.error(total))
+    return np.broadcast_to(overflow, (n,)), np.broadcast_to(edge, (n,))
+
+
+def _lit_pow_zero(n_dot_h: t.Value) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """LIT's pow(max(n.h, 0), 0) on llvmpipe (pow(0, y) = 0): (factor, the factor on the other side of n.h = 0,
+    where n.h is within its error bound of 0)."""
+    v = t.value(n_dot_h)
+    factor = (v > 0.0).astype(v.dtype)
+    edge = np.abs(v) <= t.error(n_dot_h)
+    return factor, np.where(edge, 1.0 - factor, factor).astype(v.dtype), edge
 
 
 @dataclass
@@ -152,8 +224,13 @@ def _light_geometry(light: Light, geo: EyeGeometry, eye_dir: Vec, n: int, specul
 
 def _light_face(lg: _LightGeometry, light: Light, normal: Vec, normal_unit: Vec, normal_length: t.Value,
                 colors: MaterialColors, specular_form: str, model: t.ErrorModel | None,
-                dtype: type) -> dict[str, t.Value | np.ndarray]:
-    """One light's terms for one face (normal already negated for the back face)."""
+                dtype: type, self_power: bool = False, pow_zero: bool = False) -> dict:
+    """One light's terms for one face (normal already negated for the back face).
+
+    ``choices``: the specular term's values on every side of its flagged edges (the envelope's inputs).
+    ``self_power`` / ``pow_zero``: the specular factor of the attenuated_zero_shininess_lit /
+    zero_shininess_lit_pow_* deviation instead of GL's (oracle/deviations.py).
+    """
     ndotl = t.dot3(normal, lg.to_light)
     gate = t.value(ndotl) > 0.0
     ambient = t.rounded(colors.ambient * np.asarray(light.ambient[:3], dtype=dtype), model)
@@ -162,6 +239,7 @@ def _light_face(lg: _LightGeometry, light: Light, normal: Vec, normal_unit: Vec,
     diffuse = _col(t.maximum0(ndotl)) * d_prod
     n = len(gate)
     zeros = np.zeros(n, dtype=dtype)
+    power = _lit_self_power(ndotl) if self_power else None
     if is_black(t.value(s_prod)):
         beyond = np.zeros(n, dtype=bool)
         if colors.shininess > 0.0 and lg.half is not lg.eye_dir:
@@ -173,7 +251,8 @@ def _light_face(lg: _LightGeometry, light: Light, normal: Vec, normal_unit: Vec,
             beyond = np.broadcast_to(np.abs(powered) > GUARANTEED_RANGE, (n,))
         return {"ambient": ambient, "diffuse": diffuse, "specular": np.zeros((n, 3), dtype=dtype),
                 "specular_on": np.zeros((n, 3), dtype=dtype), "n_dot_vp": ndotl, "n_dot_h": zeros,
-                "gate": gate, "gate_edge": np.zeros(n, dtype=bool), "beyond": beyond}
+                "gate": gate, "gate_edge": np.zeros(n, dtype=bool), "beyond": beyond,
+                "choices": [np.zeros((n, 3), dtype=dtype)], "pow_edge": np.zeros(n, dtype=bool), "power": power}
     if specular_form == "blinn":
         diff = tuple(normal_unit[k] - lg.half[k] for k in range(3))
         ndoth, powered = _pow_cos(diff, normal_length, colors.shininess)
@@ -181,13 +260,30 @@ def _light_face(lg: _LightGeometry, light: Light, normal: Vec, normal_unit: Vec,
         r = tuple(2.0 * ndotl * normal[k] - lg.to_light[k] for k in range(3))
         ndoth = t.dot3(r, lg.eye_dir)
         powered = t.power(ndoth, colors.shininess)
-    specular_on = _col(powered) * s_prod
+    factor: t.Value = powered if power is None else power.factor
+    near_gate = np.abs(t.value(ndotl)) <= t.error(ndotl)
+    pow_edge = np.zeros(n, dtype=bool)
+    other: np.ndarray | None = None
+    if pow_zero:
+        factor, other, edge = _lit_pow_zero(ndoth)
+        pow_edge = edge & (gate | near_gate) & np.broadcast_to(np.any(t.value(s_prod) != 0.0, axis=-1), (n,))
+    specular_on = _col(factor) * s_prod
+    # the range check is of GL's factor: a model's own values are the implementation's (float32 overflow included)
     beyond = np.broadcast_to(np.abs(t.value(powered)) > GUARANTEED_RANGE, (n,))
+    candidates = [t.value(specular_on)]
+    if other is not None and pow_edge.any():
+        candidates.append(other[:, None] * t.value(s_prod))
     # f_i switches the specular term at n.VP = 0: a discontinuity wherever the term it switches is not 0
-    gate_edge = (np.abs(t.value(ndotl)) <= t.error(ndotl)) & np.any(t.value(specular_on) != 0.0, axis=-1)
+    gate_edge = near_gate & np.any(candidates[0] != 0.0, axis=-1)
+    for c in candidates[1:]:
+        gate_edge |= near_gate & np.any(c != 0.0, axis=-1)
     specular = t.where(gate[:, None], specular_on, 0.0)
+    choices = [t.value(specular), *(np.where(gate[:, None], c, 0.0) for c in candidates[1:])]
+    if gate_edge.any():
+        choices += [np.where(gate[:, None], 0.0, c) for c in candidates]
     return {"ambient": ambient, "diffuse": diffuse, "specular": specular, "specular_on": specular_on,
-            "n_dot_vp": ndotl, "n_dot_h": ndoth, "gate": gate, "gate_edge": gate_edge, "beyond": beyond}
+            "n_dot_vp": ndotl, "n_dot_h": ndoth, "gate": gate, "gate_edge": gate_edge, "beyond": beyond,
+            "choices": choices, "pow_edge": pow_edge, "power": power}
 
 
 def _scaled(scale: t.Value, rgb: t.Value) -> t.Value:
@@ -204,7 +300,13 @@ def _col(x: t.Value) -> t.Value:
 
 def _shade_face(scene: Scene, face: str, colors: MaterialColors, geo: EyeGeometry,
                 lights: list[tuple[Light, _LightGeometry]], specular_form: str, model: t.ErrorModel | None,
-                dtype: type, undefined: np.ndarray) -> tuple[FaceShading, np.ndarray]:
+                dtype: type, undefined: np.ndarray, self_power: Collection[int] = (),
+                pow_zero: bool = False) -> tuple[FaceShading, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """One face's colours; also its specular-gate flags, beyond-range mask and the deviation models' flags.
+
+    ``self_power``: the indices of the lights whose specular factor is attenuated_zero_shininess_lit's,
+    ``pow_zero``: this face's specular factor is zero_shininess_lit_pow_*'s (oracle/deviations.py).
+    """
     n = len(scene.vertices)
     sign = 1.0 if face == "front" else -1.0
     normal = tuple(sign * c for c in geo.normal)
@@ -222,11 +324,20 @@ def _shade_face(scene: Scene, face: str, colors: MaterialColors, geo: EyeGeometr
     hi_sec = np.zeros((n, 3))
     gate_edge = np.zeros(n, dtype=bool)
     beyond = np.zeros(n, dtype=bool)
+    pow_edge = np.zeros(n, dtype=bool)
+    overflow = np.zeros(n, dtype=bool)
+    overflow_edge = np.zeros(n, dtype=bool)
     parts: dict[str, list[np.ndarray]] = {k: [] for k in ("ambient", "diffuse", "specular", "attenuation", "spot",
                                                           "n_dot_vp", "n_dot_h")}
     for light, lg in lights:
-        terms = _light_face(lg, light, normal, normal_unit, geo.normal_length, colors, specular_form, model, dtype)
+        terms = _light_face(lg, light, normal, normal_unit, geo.normal_length, colors, specular_form, model, dtype,
+                            light.index in self_power, pow_zero)
         scale = lg.attenuation * lg.spot
+        if terms["power"] is not None:
+            over, edge = _lit_overflow(terms["power"], scale, n)
+            overflow |= over
+            overflow_edge |= edge
+        pow_edge |= terms["pow_edge"]
         base = terms["ambient"] + terms["diffuse"]
         spec = terms["specular"]
         if separate:
@@ -239,12 +350,10 @@ def _shade_face(scene: Scene, face: str, colors: MaterialColors, geo: EyeGeometr
         # the envelope over both sides of every flagged edge of this light
         options_pri, options_sec = [], []
         spot_choices = [lg.spot, lg.spot_alt] if lg.spot_edge.any() else [lg.spot]
-        gate_choices = [terms["specular"], t.where(terms["gate"][:, None], 0.0, terms["specular_on"])] \
-            if terms["gate_edge"].any() else [terms["specular"]]
         for spot_v in spot_choices:
-            for spec_v in gate_choices:
+            for sp in terms["choices"]:
                 edge_scale = np.broadcast_to(t.value(lg.attenuation) * t.value(spot_v), (n,))[:, None]
-                b, sp = t.value(base), t.value(spec_v)
+                b = t.value(base)
                 options_pri.append(edge_scale * (b if separate else b + sp))
                 options_sec.append(edge_scale * sp if separate else np.zeros((n, 3)))
         lo_pri += np.minimum.reduce(options_pri)
@@ -261,6 +370,15 @@ def _shade_face(scene: Scene, face: str, colors: MaterialColors, geo: EyeGeometr
     alpha = np.broadcast_to(colors.alpha, (n,)).astype(dtype)
     pri_v, pri_e = t.value(primary), t.error(primary)
     sec_v, sec_e = t.value(secondary), t.error(secondary)
+    model_flags: dict[str, np.ndarray] = {}
+    if self_power:
+        model_flags["lit_overflow"] = overflow_edge
+        if separate:
+            sec_v, sec_e, lo_sec, hi_sec = _self_power_colour(sec_v, sec_e, lo_sec, hi_sec, overflow, overflow_edge)
+        else:
+            pri_v, pri_e, lo_pri, hi_pri = _self_power_colour(pri_v, pri_e, lo_pri, hi_pri, overflow, overflow_edge)
+    if pow_zero:
+        model_flags["n_dot_h_zero"] = pow_edge
     undefined = undefined | beyond
     lo_pri = np.where(undefined[:, None], -np.inf, lo_pri)
     hi_pri = np.where(undefined[:, None], np.inf, hi_pri)
@@ -294,7 +412,23 @@ def _shade_face(scene: Scene, face: str, colors: MaterialColors, geo: EyeGeometr
                     specular=stacked("specular", (0, n, 3)), attenuation=stacked("attenuation", (0, n)),
                     spot=stacked("spot", (0, n)), n_dot_vp=stacked("n_dot_vp", (0, n)),
                     n_dot_h=stacked("n_dot_h", (0, n))),
-    ), gate_edge, beyond
+    ), gate_edge, beyond, model_flags
+
+
+def _self_power_colour(v: np.ndarray, e: np.ndarray, lo: np.ndarray, hi: np.ndarray, overflow: np.ndarray,
+                edge: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The colour that attenuated_zero_shininess_lit's specular term reaches: where it overflows float32 the RGB
+    is inf, or NaN (0 * inf), which llvmpipe clamps to 1; +inf stands for both. Near the threshold (``edge``)
+    the envelope spans both sides: the finite side computed (d^d capped at float32's largest value) and 1.
+
+    d^d makes values far beyond 1 common, with bounds to match: where the whole interval v +- e clamps to the
+    same end, the clamped colour is exact and its bound 0 (else every saturated vertex would go unjudged)."""
+    over = overflow[:, None]
+    v = np.where(over | np.isnan(v), np.inf, v)
+    e = np.where(over | (v - e >= 1.0) | (v + e <= 0.0), 0.0, e)
+    lo = np.where(over & ~edge[:, None], np.inf, lo)
+    hi = np.where(over | edge[:, None], np.inf, hi)
+    return v, e, lo, hi
 
 
 def _unlit(scene: Scene, dtype: type) -> Shading:
@@ -309,7 +443,7 @@ def _unlit(scene: Scene, dtype: type) -> Shading:
 
 
 def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
-          error_model: t.ErrorModel | None = None, terms: bool = True) -> Shading:
+          error_model: t.ErrorModel | None = None, terms: bool = True, deviations: Collection[str] = ()) -> Shading:
     """Light every vertex of ``scene`` as GL 2.1 specifies.
 
     ``specular``: "blinn" (GL's half vector) or "phong" (the lecture's reflection-vector form).
@@ -319,15 +453,27 @@ def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
     ``terms=False``: leave out the per-term breakdown (``FaceShading.terms`` is None); float64 GL-form
     scenes without an error model then take the compiled fast path (oracle/fast.py), whose arrays are
     read-only and may be shared (``primary_lo is primary`` where no vertex is undefined).
-    Raises SceneError if GL would reject the scene's values.
+    ``deviations``: names from oracle.deviations.DEVIATIONS, known deviations of an implementation to compute
+    instead of GL's equation (each changes only what its cause changes; ``()`` is GL 2.1). They take the general
+    path, with bounds and flags as usual (a model's own edges flagged under DEVIATION_FLAGS' names); they
+    combine with each other and with float32. The zero_shininess_lit_pow_* models are defined on GL's half
+    vector: with the Phong form they raise ValueError (the others apply to it as they stand).
+    Raises SceneError if GL would reject the scene's values, ValueError for an unknown deviation name.
     """
     if specular not in SPECULAR_FORMS:
         raise ValueError(f"specular = {specular!r}: must be one of {SPECULAR_FORMS}")
+    chosen = check_deviations(deviations)
+    if specular != "blinn" and chosen & set(POW_ZERO.values()):
+        raise ValueError(f"deviations {sorted(chosen & set(POW_ZERO.values()))} model n.h, GL's half vector: "
+                         f"they do not apply to specular = {specular!r}")
     check_gl_ranges(scene)
+    stale = _stale_back_colour(scene) if BACK_RED_ONLY in chosen else None  # before the history is spent
+    if COLOR_MATERIAL_SWITCH in chosen:
+        scene = _held_material(scene, chosen)  # before float32_scene: which glMaterial calls are emitted counts
     scene = float32_scene(scene)
     if not scene.lighting:
         return _unlit(scene, dtype)
-    if not terms and error_model is None and dtype is np.float64 and specular == "blinn":
+    if not chosen and not terms and error_model is None and dtype is np.float64 and specular == "blinn":
         # imported on first use: ``import oracle`` stays free of numba, and fast.py's numeric literals stay out
         # of the pool of source constants hypothesis draws from until a fast-path call loads them
         from oracle.fast import shade_fast
@@ -336,10 +482,16 @@ def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
         if fast is not None:
             return fast
     n = len(scene.vertices)
-    geo = eye_geometry(scene, error_model, dtype)
+    geo = eye_geometry(scene, error_model, dtype, divide_w=W_UNDIVIDED not in chosen)
     lights = scene.enabled_lights
     faces = FACES if scene.light_model.two_side else ("front",)
     colors = {face: material_colors(scene, face, dtype) for face in faces}
+    zero_key = shininess_is_zero(colors["front"].shininess, colors[faces[-1]].shininess,
+                                 scene.light_model.two_side)
+    self_power = frozenset(
+        light.index for light in lights if SELF_POWER in chosen and zero_key and light_has_attenuation(
+            light.is_spot, float(t.value(eye_light(light).position[3])), light.attenuation))
+    pow_zero = {face: POW_ZERO[face] in chosen and not zero_key and colors[face].shininess == 0.0 for face in faces}
     if scene.light_model.local_viewer:
         eye_dir, eye_at_vertex = unit(tuple(-c for c in geo.vertex))
     else:
@@ -360,10 +512,15 @@ def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
     undefined_mask = any_mask(undefined, n)
     shaded = {}
     gate_edge = np.zeros(n, dtype=bool)
+    model_flags = {name: np.zeros(n, dtype=bool) for name, on in (("lit_overflow", SELF_POWER in chosen),
+                   ("n_dot_h_zero", bool(chosen & set(POW_ZERO.values())))) if on}
     for face in faces:
-        shaded[face], edge, beyond = _shade_face(scene, face, colors[face], geo, light_geo, specular, error_model,
-                                                 dtype, undefined_mask)
+        shaded[face], edge, beyond, face_flags = _shade_face(scene, face, colors[face], geo, light_geo, specular,
+                                                             error_model, dtype, undefined_mask, self_power,
+                                                             pow_zero[face])
         gate_edge |= edge
+        for name, mask in face_flags.items():
+            model_flags[name] |= mask
         if beyond.any():
             undefined["beyond_float_range"] = undefined.get("beyond_float_range", np.zeros(n, dtype=bool)) | beyond
     undefined_mask = any_mask(undefined, n)
@@ -371,6 +528,42 @@ def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
     for _, lg in light_geo:
         spot_edge |= lg.spot_edge
     flags = {"spot_edge": spot_edge & ~undefined_mask, "specular_gate": gate_edge & ~undefined_mask}
+    flags.update({name: mask & ~undefined_mask for name, mask in model_flags.items()})
+    if BACK_RED_ONLY in chosen:
+        flags["stale_light_product"] = np.full(n, stale is not None and bool(lights)) & ~undefined_mask
+        if flags["stale_light_product"].any():
+            shaded["back"] = _stale_green_blue(shaded["back"], stale, flags["stale_light_product"])
     front = shaded["front"]
     return Shading(front, shaded.get("back", front), tuple(li.index for li in lights), flags,
                    {k: v for k, v in undefined.items() if v.any()})
+
+
+def _colour_array_sent(scene: Scene) -> bool:
+    """Whether GL's calls send per-vertex colours (conformance/glcalls.py): where they are not all white, or after
+    colour-material stages. Without them the colour is constant, and colour material reads the material state."""
+    return bool(scene.color_material.history) or not np.all(scene.vertices.color == DEFAULT_COLOR)
+
+
+def _held_material(scene: Scene, chosen: Collection[str]) -> Scene:
+    """The scene with the material the implementation holds after its colour-material calls (``effective_material``
+    with the deviations) as its glMaterial state, the history then spent; without per-vertex colours the tracked
+    properties are that material's too (colour material off)."""
+    held = Materials(*(effective_material(scene, face, deviations=chosen) for face in FACES))
+    cm = scene.color_material
+    return replace(scene, material=held, color_material=replace(cm, history=(),
+                                                                enabled=cm.enabled and _colour_array_sent(scene)))
+
+
+def _stale_back_colour(scene: Scene) -> str | None:
+    """back_light_product_red_only's cause (oracle/deviations.py): the back colour it reaches, if any."""
+    cm = scene.color_material
+    return stale_back_product(scene.lighting and scene.light_model.two_side, cm.enabled, cm.face, cm.mode,
+                              scene.light_model.separate_specular, _colour_array_sent(scene))
+
+
+def _stale_green_blue(back: FaceShading, colour: str, where: np.ndarray) -> FaceShading:
+    """The back face with its ``colour``'s green and blue free: envelope [0, 1] where flagged."""
+    lo, hi = getattr(back, f"{colour}_lo").copy(), getattr(back, f"{colour}_hi").copy()
+    lo[where, 1:3] = 0.0
+    hi[where, 1:3] = 1.0
+    return replace(back, **{f"{colour}_lo": lo, f"{colour}_hi": hi})

@@ -65,7 +65,8 @@ class Shading:
     front: FaceShading
     back: FaceShading  # the same object as front without two-sided lighting
     light_indices: tuple[int, ...]  # order of the L axis in Terms
-    flags: dict[str, np.ndarray] = field(default_factory=dict)  # name -> (N,) bool, see DISCONTINUITY_FLAGS
+    # name -> (N,) bool, see DISCONTINUITY_FLAGS (and oracle.deviations.DEVIATION_FLAGS with deviations)
+    flags: dict[str, np.ndarray] = field(default_factory=dict)
     undefined: dict[str, np.ndarray] = field(default_factory=dict)  # name -> (N,) bool
 
     @property
