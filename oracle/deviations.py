@@ -33,7 +33,8 @@ DEVIATIONS: dict[str, str] = {
         "Ambient and diffuse are GL's. Modelled overflow: where d^min(d, 128), or att_i spot_i times it, "
         "exceeds float32's range (d > about 26.9), the value is inf and every RGB channel the term reaches "
         "(c_pri, or c_sec with GL_SEPARATE_SPECULAR_COLOR) is inf or 0 * inf = NaN, which llvmpipe clamps to "
-        "1: that colour's RGB is 1 (unclamped +inf), even with a black specular colour or att_i spot_i = 0. "
+        "1: that colour's RGB is 1 (unclamped +inf), even with a black specular colour or att_i spot_i = 0; a "
+        "channel where every overflowing term's specular product is negative is -inf instead, clamped to 0. "
         "Flags: 'lit_overflow' within the bound of the overflow threshold; d = 0 is GL's specular_gate."
     ),
     "eye_w_undivided": (

@@ -327,6 +327,10 @@ def _shade_face(scene: Scene, face: str, colors: MaterialColors, geo: EyeGeometr
     pow_edge = np.zeros(n, dtype=bool)
     overflow = np.zeros(n, dtype=bool)
     overflow_edge = np.zeros(n, dtype=bool)
+    # per channel: every light whose term overflows (or may) has a negative specular product there, so the
+    # overflowed sum is -inf (clamped to 0) rather than +inf or NaN (clamped to 1)
+    overflow_negative = np.ones((n, 3), dtype=bool)
+    overflow_seen = np.zeros(n, dtype=bool)
     parts: dict[str, list[np.ndarray]] = {k: [] for k in ("ambient", "diffuse", "specular", "attenuation", "spot",
                                                           "n_dot_vp", "n_dot_h")}
     for light, lg in lights:
@@ -337,6 +341,10 @@ def _shade_face(scene: Scene, face: str, colors: MaterialColors, geo: EyeGeometr
             over, edge = _lit_overflow(terms["power"], scale, n)
             overflow |= over
             overflow_edge |= edge
+            reached = (over | edge)[:, None]
+            negative = np.broadcast_to(np.asarray(colors.specular) * np.asarray(light.specular[:3]) < 0.0, (n, 3))
+            overflow_negative = np.where(reached, overflow_negative & negative, overflow_negative)
+            overflow_seen |= over | edge
         pow_edge |= terms["pow_edge"]
         base = terms["ambient"] + terms["diffuse"]
         spec = terms["specular"]
@@ -373,10 +381,13 @@ def _shade_face(scene: Scene, face: str, colors: MaterialColors, geo: EyeGeometr
     model_flags: dict[str, np.ndarray] = {}
     if self_power:
         model_flags["lit_overflow"] = overflow_edge
+        negative = overflow_negative & overflow_seen[:, None]
         if separate:
-            sec_v, sec_e, lo_sec, hi_sec = _self_power_colour(sec_v, sec_e, lo_sec, hi_sec, overflow, overflow_edge)
+            sec_v, sec_e, lo_sec, hi_sec = _self_power_colour(sec_v, sec_e, lo_sec, hi_sec, overflow, overflow_edge,
+                                                              negative)
         else:
-            pri_v, pri_e, lo_pri, hi_pri = _self_power_colour(pri_v, pri_e, lo_pri, hi_pri, overflow, overflow_edge)
+            pri_v, pri_e, lo_pri, hi_pri = _self_power_colour(pri_v, pri_e, lo_pri, hi_pri, overflow, overflow_edge,
+                                                              negative)
     if pow_zero:
         model_flags["n_dot_h_zero"] = pow_edge
     undefined = undefined | beyond
@@ -416,18 +427,21 @@ def _shade_face(scene: Scene, face: str, colors: MaterialColors, geo: EyeGeometr
 
 
 def _self_power_colour(v: np.ndarray, e: np.ndarray, lo: np.ndarray, hi: np.ndarray, overflow: np.ndarray,
-                edge: np.ndarray) -> tuple[np.ndarray, ...]:
+                       edge: np.ndarray, negative: np.ndarray) -> tuple[np.ndarray, ...]:
     """The colour that attenuated_zero_shininess_lit's specular term reaches: where it overflows float32 the RGB
-    is inf, or NaN (0 * inf), which llvmpipe clamps to 1; +inf stands for both. Near the threshold (``edge``)
-    the envelope spans both sides: the finite side computed (d^d capped at float32's largest value) and 1.
+    is inf, or NaN (0 * inf, inf - inf), which llvmpipe clamps to 1; +inf stands for both. A channel where every
+    overflowing term has a negative specular product (``negative``) is -inf instead, clamped to 0. Near the
+    threshold (``edge``) the envelope spans both sides: the finite side computed (d^d capped at float32's
+    largest value) and the overflowed one.
 
     d^d makes values far beyond 1 common, with bounds to match: where the whole interval v +- e clamps to the
     same end, the clamped colour is exact and its bound 0 (else every saturated vertex would go unjudged)."""
-    over = overflow[:, None]
-    v = np.where(over | np.isnan(v), np.inf, v)
+    over, near = overflow[:, None], edge[:, None]
+    inf = np.where(negative, -np.inf, np.inf)  # the overflowed value of each channel
+    v = np.where(over | (np.isnan(v) & ~negative), inf, v)
     e = np.where(over | (v - e >= 1.0) | (v + e <= 0.0), 0.0, e)
-    lo = np.where(over & ~edge[:, None], np.inf, lo)
-    hi = np.where(over | edge[:, None], np.inf, hi)
+    lo = np.where(over & ~near & ~negative, np.inf, np.where((over | near) & negative, -np.inf, lo))
+    hi = np.where((over | near) & ~negative, np.inf, np.where(over & ~near & negative, -np.inf, hi))
     return v, e, lo, hi
 
 

@@ -247,6 +247,19 @@ def test_attenuated_zero_shininess_overflow_matches_mesa(mesa) -> None:
     assert np.all(np.isinf(s.front.primary_unclamped[2:, :3])) and not s.flags["lit_overflow"].any()
 
 
+def test_attenuated_zero_shininess_overflow_of_a_negative_specular_colour_is_black(mesa) -> None:
+    """A channel whose specular product is negative overflows to -inf, clamped to 0, not to white (found by the
+    calibrate profile's hard regions: green 0 where the model said 1)."""
+    light = Light(position=(0, 0, 0, 1), constant_attenuation=0.0, quadratic_attenuation=0.0009336652001366019)
+    scene = Scene(lights=(light,), material=Materials(Material(specular=(0.5, -0.0275, 1.0, 0.27))),
+                  primitive="points", vertices=Vertices([[-341.4, -232.3, -127.75, 1], [-80.1, -3.2, 264.0, 1]],
+                                                        [[341.4, 232.3, 127.75], [80.1, 3.2, -264.0]]))
+    for probe in ("feedback", "point"):
+        ((r, model, gl),) = _judge(mesa, probe, [scene], ("attenuated_zero_shininess_lit",))
+        np.testing.assert_array_equal(r.colors[:, :3], [[1, 0, 1]] * 2)  # Mesa: green clamped from -inf to 0
+        assert model.status == Status.PASS and gl.status == Status.FAIL, model.as_dict()
+
+
 def test_attenuated_zero_shininess_overflow_with_separate_specular_whitens_the_secondary(mesa) -> None:
     light = Light(ambient=(0.3, 0.2, 0.1, 1), diffuse=(0, 0, 0, 1), position=(0, 0, 2, 1), constant_attenuation=2.0,
                   modelview=EYE)
