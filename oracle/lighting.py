@@ -356,18 +356,29 @@ def _shade_face(scene: Scene, face: str, colors: MaterialColors, geo: EyeGeometr
         gate_edge |= terms["gate_edge"]
         beyond |= terms["beyond"]
         # the envelope over both sides of every flagged edge of this light
-        options_pri, options_sec = [], []
+        # each side with its own error bound: the side not taken (inside a spot cone, say, where the exponent
+        # amplifies every error) may be far less certain than the one computed
+        low_pri, high_pri, low_sec, high_sec = [], [], [], []
+        b, b_err = t.value(base), t.error(base)
+        sp_err = np.broadcast_to(t.error(terms.get("specular_on", terms["specular"])), (n, 3))
+        near_edge = np.broadcast_to(lg.spot_edge | terms["gate_edge"], (n,))[:, None]  # only flagged vertices widen
         spot_choices = [lg.spot, lg.spot_alt] if lg.spot_edge.any() else [lg.spot]
         for spot_v in spot_choices:
+            side = lg.attenuation * spot_v
+            sv = np.broadcast_to(t.value(side), (n,))[:, None]
+            se = np.broadcast_to(t.error(side), (n,))[:, None]
             for sp in terms["choices"]:
-                edge_scale = np.broadcast_to(t.value(lg.attenuation) * t.value(spot_v), (n,))[:, None]
-                b = t.value(base)
-                options_pri.append(edge_scale * (b if separate else b + sp))
-                options_sec.append(edge_scale * sp if separate else np.zeros((n, 3)))
-        lo_pri += np.minimum.reduce(options_pri)
-        hi_pri += np.maximum.reduce(options_pri)
-        lo_sec += np.minimum.reduce(options_sec)
-        hi_sec += np.maximum.reduce(options_sec)
+                pri, pri_err = (b, b_err) if separate else (b + sp, b_err + sp_err)
+                sec, sec_err = (sp, sp_err) if separate else (np.zeros((n, 3)), np.zeros((n, 3)))
+                for value_, err_, low, high in ((pri, pri_err, low_pri, high_pri), (sec, sec_err, low_sec, high_sec)):
+                    centre = sv * value_
+                    spread = np.where(near_edge, np.abs(sv) * err_ + se * np.abs(value_), 0.0)
+                    low.append(centre - spread)
+                    high.append(centre + spread)
+        lo_pri += np.minimum.reduce(low_pri)
+        hi_pri += np.maximum.reduce(high_pri)
+        lo_sec += np.minimum.reduce(low_sec)
+        hi_sec += np.maximum.reduce(high_sec)
         for k in ("ambient", "diffuse", "specular"):
             parts[k].append(np.broadcast_to(t.value(terms[k]), (n, 3)))
         parts["attenuation"].append(np.broadcast_to(t.value(lg.attenuation), (n,)))

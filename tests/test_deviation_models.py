@@ -318,7 +318,8 @@ def test_attenuated_zero_shininess_bounds_hold_and_its_gate_is_gl_s() -> None:
     grazing = scene.with_vertices([[0, 0, 0, 1]], [[0.0, 2.0, -1.0]])  # n.VP = 0
     s = shade(grazing, error_model=GL_SPEC, deviations=("attenuated_zero_shininess_lit",))
     assert s.flags["specular_gate"].tolist() == [True]
-    assert s.front.primary_lo[0, 0] == 0.0 and s.front.primary_hi[0, 0] == pytest.approx(0.25 / 6)
+    # the side where the term is on, widened by its own bound (the envelope holds every value either side allows)
+    assert s.front.primary_lo[0, 0] == 0.0 and 0.25 / 6 <= s.front.primary_hi[0, 0] <= 0.25 / 6 * (1 + 1e-3)
 
 
 def _w_scenes(seed: int) -> list[Scene]:

@@ -82,3 +82,27 @@ def test_a_vertex_whose_tolerance_admits_every_colour_is_ambiguous_not_a_pass() 
     assert [m.vertex for m in judgement.mismatches] == [0] and "ill-conditioned" in judgement.mismatches[0].reason
     observed[1, 0] += 0.5  # the well-conditioned vertex is still judged
     assert judge_vertices(scene, point_result(observed), shading).status == Status.FAIL
+
+
+def test_envelope_carries_the_other_sides_own_bound_at_a_spot_cone_edge() -> None:
+    """A vertex 3e-10 outside a 1.9-degree cone with spot exponent 128 (found by the calibrate profile): GL may
+    put it inside, where the exponent amplifies every error 128-fold, so the envelope's inside value must carry
+    that side's bound, not only the outside's. llvmpipe's inside value is then ambiguous, not a failure."""
+    from conformance.backends import open_backend, run_probe
+    from oracle.scene_json import scene_from_json
+
+    scene = scene_from_json({
+        "lights": [{"position": [-1.4514769315719604, -4.7738412504266706e-33, 0.5809860825538635, 1.0],
+                    "spot_direction": [0.32222095131874084, -0.9445590972900391, 0.06310112029314041],
+                    "spot_exponent": 128.0, "spot_cutoff": 1.899999976158142}],
+        "light_model": {"local_viewer": True, "two_side": True, "color_control": "separate_specular"},
+        "material": {"front": {"specular": [1.0, 1.0, 1.0, 1.0], "shininess": 8.0}}, "primitive": "points",
+        "vertices": {"position": [[-1.131482481956482, -1.0497725009918213, 0.6556934118270874, 1.0]],
+                     "normal": [[-0.3199944496154785, 1.0497725009918213, -0.07470732927322388]]}})
+    shading = oracle_shading(scene)
+    assert shading.flags["spot_edge"][0]
+    with open_backend("osmesa-llvmpipe") as gl:
+        for probe in ("feedback", "point"):
+            result = run_probe(gl, probe, [scene])[0]
+            assert result.colors[0, 0] > 0.5  # llvmpipe lights it as inside the cone
+            assert judge_vertices(scene, result, shading).status == Status.AMBIGUOUS
