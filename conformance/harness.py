@@ -268,12 +268,13 @@ class Check:
         assert deviation.scene is not None
         scene = deviation.scene
         probes = [p for p in deviation.probes if p in self.session.probes]
+        shading = oracle_shading(scene)  # once for every probe, as in check()
         judged = []
         for probe in probes:
             result = self.session.run_probe(probe, scene)
-            exact = judge_vertices(scene, result)
+            exact = judge_vertices(scene, result, shading)
             judgement = recognise(scene, result, exact, self.session.expectations, feature=self.feature,
-                                     test=self.test)
+                                  test=self.test, shading=shading)
             judged.append((exact, judgement, result))
         fixed = bool(judged) and all(exact.status <= Status.AMBIGUOUS for exact, _, _ in judged)
         failing = []

@@ -10,7 +10,7 @@ seen. Coarse expectations (no model) mask every failure of their (feature, test,
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import replace
 from itertools import combinations
 from typing import Any
@@ -35,10 +35,16 @@ def _changes_prediction(exact: Shading, model: Shading) -> bool:
     return False
 
 
-def _candidates(scene: Scene, deviations: Sequence[Deviation], exact: Shading) -> list[tuple[Deviation, ...]]:
-    """The models that change this scene's prediction, alone, then in combinations (smallest first)."""
-    active = [d for d in deviations if _changes_prediction(exact, oracle_shading(scene, d.model))]
-    return [combo for size in range(1, min(len(active), MAX_COMBINED) + 1) for combo in combinations(active, size)]
+def _candidates(scene: Scene, deviations: Sequence[Deviation],
+                exact: Shading) -> Iterator[tuple[tuple[Deviation, ...], Shading]]:
+    """The models that change this scene's prediction, alone, then in combinations (smallest first), each with
+    its shading (a single model's is the one already computed to see whether it changes anything)."""
+    single = {d.name: oracle_shading(scene, d.model) for d in deviations}
+    active = [d for d in deviations if _changes_prediction(exact, single[d.name])]
+    for size in range(1, min(len(active), MAX_COMBINED) + 1):
+        for combo in combinations(active, size):
+            yield combo, (single[combo[0].name] if size == 1 else
+                          oracle_shading(scene, tuple(v for d in combo for v in d.model)))
 
 
 def recognise(scene: Scene, result: Any, judgement: Judgement, expectations: Expectations, *, feature: str,
@@ -49,8 +55,7 @@ def recognise(scene: Scene, result: Any, judgement: Judgement, expectations: Exp
         return judgement
     if judgement.status == Status.FAIL and scene.lighting and expectations.models:
         exact = shading or oracle_shading(scene)
-        for combo in _candidates(scene, expectations.models, exact):
-            model = oracle_shading(scene, tuple(v for d in combo for v in d.model))
+        for combo, model in _candidates(scene, expectations.models, exact):
             if judgement.probe == "image":
                 again: Judgement = judge_image(scene, result, model)
             else:

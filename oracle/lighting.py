@@ -341,10 +341,10 @@ def _shade_face(scene: Scene, face: str, colors: MaterialColors, geo: EyeGeometr
             over, edge = _lit_overflow(terms["power"], scale, n)
             overflow |= over
             overflow_edge |= edge
-            reached = (over | edge)[:, None]
+            reached = over | edge
             negative = np.broadcast_to(np.asarray(colors.specular) * np.asarray(light.specular[:3]) < 0.0, (n, 3))
-            overflow_negative = np.where(reached, overflow_negative & negative, overflow_negative)
-            overflow_seen |= over | edge
+            overflow_negative = np.where(reached[:, None], overflow_negative & negative, overflow_negative)
+            overflow_seen |= reached
         pow_edge |= terms["pow_edge"]
         base = terms["ambient"] + terms["diffuse"]
         spec = terms["specular"]

@@ -43,15 +43,14 @@ def add_expectation_arguments(p: argparse.ArgumentParser) -> None:
                    help="a known deviation whose minimal scene now passes is reported as fixed, not a failure")
 
 
-def expectation_problem(args: argparse.Namespace) -> str:
-    """The usage error for an expectations file that cannot be used, or ""."""
+def expectations_of_args(args: argparse.Namespace) -> tuple[Any, str]:
+    """(the Expectations the options choose, "") or (None, the usage error for a file that cannot be used)."""
     from conformance.expectations import ExpectationsError, choose_expectations
 
     try:
-        choose_expectations(args.backend, args.expectations, args.no_expectations)
+        return choose_expectations(args.backend, args.expectations, args.no_expectations), ""
     except ExpectationsError as exc:
-        return f"--expectations: {exc}"
-    return ""
+        return None, f"--expectations: {exc}"
 
 
 def _unknown_features(names: list[str]) -> str:
@@ -67,8 +66,12 @@ def run_command(args: argparse.Namespace) -> int:
     import pytest
 
     features = [f.strip() for f in args.features.split(",") if f.strip()]
-    if problem := _unknown_features(features) or expectation_problem(args):
-        print(f"litmus run: {problem}" if problem.startswith("--exp") else problem, file=sys.stderr)
+    if problem := _unknown_features(features):
+        print(problem, file=sys.stderr)
+        return 2
+    expectations, problem = expectations_of_args(args)
+    if problem:
+        print(f"litmus run: {problem}", file=sys.stderr)
         return 2
     stamp = time.strftime("%Y%m%d-%H%M%S")
     safe_backend = "".join(c if c.isalnum() or c in "-_." else "_" for c in args.backend)
@@ -77,13 +80,9 @@ def run_command(args: argparse.Namespace) -> int:
     for old in report_dir.glob("results*.jsonl"):
         old.unlink()
     command = ["litmus", "run", *sys.argv[2:]] if sys.argv[1:2] == ["run"] else ["litmus", "run"]
-    from conformance.expectations import choose_expectations
-
-    expectations = choose_expectations(args.backend, args.expectations, args.no_expectations)
     meta = {
         "backend": args.backend, "profile": args.profile, "features": features or list(FEATURES),
-        "expectations": {"source": expectations.source, "deviations": [d.name for d in expectations.deviations],
-                         "allow_fixed": args.allow_fixed},
+        "expectations": expectations.run_record(args.allow_fixed),
         "probes": args.probe or list(PROBES), "command": " ".join(shlex.quote(c) for c in command),
         "started": time.time(), "litmus_version": package_version("litmus"),
         "libraries": {name: package_version(name) for name in ("numpy", "hypothesis", "pytest", "PyOpenGL", "mpmath")},

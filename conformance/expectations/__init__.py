@@ -65,6 +65,10 @@ class Expectations:
     def models(self) -> tuple[Deviation, ...]:
         return tuple(d for d in self.deviations if not d.coarse)
 
+    def run_record(self, allow_fixed: bool) -> dict[str, Any]:
+        """What run.json records of them, for the report: the file, the deviations' names, --allow-fixed."""
+        return {"source": self.source, "deviations": [d.name for d in self.deviations], "allow_fixed": allow_fixed}
+
     def named(self, name: str) -> Deviation:
         for d in self.deviations:
             if d.name == name:
@@ -156,10 +160,15 @@ def read_expectations(path: str | Path) -> Expectations:
 @cache
 def builtin_expectations(backend: str) -> Expectations:
     """The expectations litmus ships for a built-in backend's name (none for any other)."""
-    path = files("conformance.expectations") / f"{backend}.json"
-    if not path.is_file():
+    raw = load_expectations(backend)
+    if not raw["deviations"]:
         return Expectations(backend=backend)
-    return parse_expectations(json.loads(path.read_text(encoding="utf-8")), f"conformance/expectations/{backend}.json")
+    return parse_expectations(raw, builtin_source(backend))
+
+
+def builtin_source(backend: str) -> str:
+    """How a run names the built-in expectations file of a backend (its ``source``)."""
+    return f"conformance/expectations/{backend}.json"
 
 
 def choose_expectations(backend: str, path: str | None = None, none: bool = False) -> Expectations:

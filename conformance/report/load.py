@@ -150,8 +150,10 @@ def run_expectations(data: RunData) -> dict[str, Any]:
     if not isinstance(recorded, dict):
         out = {"recorded": False, "source": "", "deviations": [], "allow_fixed": False, "entries": {}, "note": ""}
         if any(c.get("known") or c.get("deviation") for c in data.cases) and data.backend:
+            from conformance.expectations import builtin_source
+
             with contextlib.suppress(Exception):  # plain pytest writes no run.json: the built-in file is likeliest
-                out["entries"] = _entries(f"conformance/expectations/{data.backend}.json", data.backend)
+                out["entries"] = _entries(builtin_source(data.backend), data.backend)
             out["note"] = ("run.json does not say which expectations this run used: the entries shown are the "
                            "built-in ones of the same name, where there are any")
         return out
@@ -180,11 +182,12 @@ def _entries(source: str, backend: str) -> dict[str, dict[str, Any]]:
     from conformance.expectations import (
         ExpectationsError,
         builtin_expectations,
+        builtin_source,
         load_expectations,
         read_expectations,
     )
 
-    builtin = source == f"conformance/expectations/{backend}.json"
+    builtin = source == builtin_source(backend)
     if builtin and not load_expectations(backend)["deviations"]:
         raise FileNotFoundError("no built-in file for this backend")
     if not builtin and not Path(source).is_file():

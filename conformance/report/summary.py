@@ -218,7 +218,6 @@ def rule_numbers(case: dict[str, Any]) -> list[str]:
 
 def pixel_rule_numbers(px: dict[str, Any], worst: dict[str, Any] | None) -> list[str]:
     """The pixel rule's two limits with this image's numbers, recomputed from the stored judged values."""
-
     from conformance.report.images import ratio_image
 
     ratio = ratio_image(px)
@@ -316,19 +315,19 @@ def per_run_tables(runs: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]
 def run_summary(cases: list[dict[str, Any]], tests: list[dict[str, Any]]) -> dict[str, Any]:
     """What a reader counts: tests passed and failed, new failures by feature, each known deviation with its
     cases, fixed deviations, ambiguous cases; hypothesis's shrinking attempts apart from the distinct cases."""
-    distinct = [c for c in cases if not c.get("shrinking")]
-    new = Counter(c["feature"] for c in distinct if status_of(c) >= Status.FAIL and not c.get("fixed"))
+    own = distinct(cases)
+    new = Counter(c["feature"] for c in own if is_new_failure(c))
     known: Counter[str] = Counter()
-    for c in distinct:
-        if c["status"] == Status.KNOWN.label:
+    for c in own:
+        if c["status"] == KNOWN:
             known.update(c.get("known") or [])
-    outcomes = Counter(t["outcome"] for t in tests)
-    return {"tests": {"passed": outcomes.get("passed", 0), "failed": outcomes.get("failed", 0),
-                      "skipped": outcomes.get("skipped", 0)},
-            "cases": len(distinct), "shrinking_attempts": len(cases) - len(distinct),
+    tested = Counter(t["outcome"] for t in tests)
+    return {"tests": {"passed": tested.get("passed", 0), "failed": tested.get("failed", 0),
+                      "skipped": tested.get("skipped", 0)},
+            "cases": len(own), "shrinking_attempts": len(cases) - len(own),
             "new_failures": dict(sorted(new.items())), "known": dict(sorted(known.items())),
             "fixed": sorted({c["deviation"] for c in cases if c.get("fixed")}),
-            "ambiguous": sum(1 for c in distinct if c["status"] == Status.AMBIGUOUS.label)}
+            "ambiguous": sum(1 for c in own if c["status"] == Status.AMBIGUOUS.label)}
 
 
 def run_verdict(s: dict[str, Any], cases: list[dict[str, Any]]) -> dict[str, Any]:
