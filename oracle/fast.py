@@ -21,8 +21,9 @@ Skip rule: where a power cannot change a result (the spot power outside the cone
 the term is gated off, ``n.VP < 0``, or scaled by 0, and ``|n| <= 1``) every lane still computes it, and 0
 is used in its place.
 
-Contract: colours agree with the general path within 4 ulp of max(|value|, 1) (the last bits of exp and
-log1p), and the undefined masks are identical. What the kernel does not cover it declines (``shade_fast``
+Contract: colours agree with the general path within 4 ulp of max(|value|, 1) plus what one ulp of exp and
+of log1p moves the general path's colour by (through a power s, one ulp of log1p is s ulps of the exponent),
+and the undefined masks are identical. What the kernel does not cover it declines (``shade_fast``
 returns None and ``shade`` takes the general path): an error model, the per-term breakdown, float32, the
 Phong form, unlit scenes, numba missing, and scenes where some vertex lies exactly on a discontinuity (spot
 margin 0, or n.VP = 0 with a non-zero specular term), whose flags and envelopes only the general path builds.

@@ -10,6 +10,7 @@ flags, and hand every case it does not cover
 from __future__ import annotations
 
 import math
+from unittest.mock import patch
 
 import numpy as np
 import pytest
@@ -19,7 +20,7 @@ from mpmath import mpf
 from conformance import strategies as S
 from conformance.measure.oracle_accuracy import TARGET_ULP, ulp
 from conformance.measure.workloads import benchmark_scene
-from oracle import fast
+from oracle import fast, tracked
 from oracle.bounds import FLOAT64, GL_SPEC
 from oracle.float32 import float32_scene
 from oracle.lighting import shade
@@ -27,7 +28,7 @@ from oracle.reference import reference_shade
 from oracle.scene import ColorMaterial, Light, LightModel, Material, Materials, Scene
 from oracle.shading import FACES, Shading
 
-AGREE_ULP = 4  # fast vs general, in ulp of max(|value|, 1): exp / log1p's last bits, nothing else
+AGREE_ULP = 4  # fast vs general, in ulp of max(|value|, 1), on top of what exp's and log1p's last bits move
 OUTPUTS = ("primary", "secondary", "primary_unclamped", "secondary_unclamped", "primary_error",
            "secondary_error", "primary_lo", "primary_hi", "secondary_lo", "secondary_hi")
 FAST_SETTINGS = settings(max_examples=20, deadline=None, database=None,
@@ -35,8 +36,31 @@ FAST_SETTINGS = settings(max_examples=20, deadline=None, database=None,
                                                 HealthCheck.data_too_large])
 
 
-def _assert_same_shading(a: Shading, b: Shading, label: str = "") -> None:
-    """Colours within AGREE_ULP, flags and undefined masks identical."""
+def _nudged(fn, direction: float):
+    """fn's result moved one ulp towards direction (the tracked module's wrappers take it unchanged)."""
+    return lambda a: np.nextafter(fn(a), direction)
+
+
+def _last_bit_sensitivity(scene: Scene) -> list[Shading]:
+    """How far the general path's outputs move when its exp and log1p each move by one ulp.
+
+    fast.py's exp and log1p are fdlibm's and the general path's are numpy's; the two agree within 1 ulp
+    (test_fdlibm_functions_are_within_one_ulp_of_numpys). Through (n.h)^s = exp(s (log|n| + log1p(..)))
+    one ulp of log1p becomes s ulps of the exponent, so the paths may differ by far more than 4 ulp of the
+    colour where s is large; this measures that amount instead of assuming it. Both nudged the same way is
+    the worst case: exp and the power are increasing in log1p's result.
+    """
+    moved = []
+    for direction in (math.inf, -math.inf):
+        with patch.object(tracked, "exp", lambda x, d=direction: tracked._monotone(_nudged(np.exp, d), x)), \
+                patch.object(tracked, "log1p",
+                             lambda x, d=direction: tracked._monotone(_nudged(np.log1p, d), x, lo=-1.0)):
+            moved.append(shade(scene))
+    return moved
+
+
+def _assert_same_shading(a: Shading, b: Shading, label: str = "", moved: list[Shading] | None = None) -> None:
+    """Colours within AGREE_ULP plus b's last-bit sensitivity, flags and undefined masks identical."""
     for face in FACES:
         for name in OUTPUTS:
             x, y = getattr(a.face(face), name), getattr(b.face(face), name)
@@ -45,6 +69,9 @@ def _assert_same_shading(a: Shading, b: Shading, label: str = "") -> None:
             same_inf = np.isinf(x) & (x == y)
             with np.errstate(invalid="ignore"):
                 tol = AGREE_ULP * np.spacing(np.maximum(np.maximum(np.abs(x), np.abs(y)), 1.0))
+                for m in moved or ():
+                    shift = np.abs(getattr(m.face(face), name) - y)
+                    tol = tol + np.where(np.isfinite(shift), shift, 0.0)
                 ok = both_nan | same_inf | (np.abs(x - y) <= tol)
             assert ok.all(), f"{label} {face}.{name}: worst |diff| {np.nanmax(np.abs(x - y)[~ok]):.3g} at " \
                              f"{np.argwhere(~ok)[:3].tolist()}"
@@ -63,7 +90,19 @@ def _compare(scene: Scene, used: list[bool]) -> None:
     used.append(took_fast)
     if scene.lighting and took_fast:
         assert fast.shade_fast(float32_scene(scene)) is not None
-    _assert_same_shading(quick, general)
+    _assert_same_shading(quick, general, moved=_last_bit_sensitivity(scene))
+
+
+def test_fdlibm_functions_are_within_one_ulp_of_numpys() -> None:
+    """The premise of the allowance above, over the arguments the kernel gives them."""
+    rng = np.random.default_rng(7)
+    x = np.r_[rng.uniform(-1.0, 0.0, 4000), -rng.uniform(0.0, 1.0, 2000) ** 8, -np.logspace(-300, -0.01, 500)]
+    y = np.r_[rng.uniform(-745.0, 709.0, 4000), rng.uniform(-40.0, 40.0, 2000)]
+    ours = np.array([fast._log1p(v) for v in x]), np.array([fast._exp(v) for v in y])
+    theirs = np.log1p(x), np.exp(y)
+    for name, o, t in zip(("log1p", "exp"), ours, theirs, strict=True):
+        apart = np.abs(o - t) / np.spacing(np.maximum(np.abs(t), np.finfo(np.float64).tiny))
+        assert apart.max() <= 1.0, f"{name}: {apart.max()} ulp apart"
 
 
 def test_numba_is_there() -> None:
