@@ -1,0 +1,363 @@
+"""Call streams: GL calls as plain data, and their JSON form (docs/call-streams.md).
+
+A ``Call`` is a GL function name and its arguments: enums as their spec names (``"GL_LIGHT0"``), or as
+``"0x4008"`` where a value has no name litmus knows; numbers as numbers; the ``v`` forms' arrays and client
+arrays as (nested) tuples of numbers. A ``CallStream`` is the ordered calls of one program or test, from a
+freshly made context. Query calls (glGetLightfv, glGetMaterialfv, glGetFloatv, glGetError) take no output
+pointer: what they return is what the stream is judged on.
+
+Calls litmus does not model may appear (a trace holds glTexImage2D, glFogf, glutSwapBuffers' glXSwapBuffers
+...): ``SIGNATURES`` lists the modelled ones, and ``stream_problems`` checks only those; the state machine
+(oracle/glstate.py) says which draws an unmodelled call leaves unjudged, and why.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+FORMAT = "litmus-calls"
+VERSION = 1
+
+ENUMS: dict[str, int] = {
+    "GL_POINTS": 0x0000, "GL_LINES": 0x0001, "GL_LINE_LOOP": 0x0002, "GL_LINE_STRIP": 0x0003,
+    "GL_TRIANGLES": 0x0004, "GL_TRIANGLE_STRIP": 0x0005, "GL_TRIANGLE_FAN": 0x0006, "GL_QUADS": 0x0007,
+    "GL_QUAD_STRIP": 0x0008, "GL_POLYGON": 0x0009,
+    "GL_NO_ERROR": 0x0000, "GL_INVALID_ENUM": 0x0500, "GL_INVALID_VALUE": 0x0501, "GL_INVALID_OPERATION": 0x0502,
+    "GL_STACK_OVERFLOW": 0x0503, "GL_STACK_UNDERFLOW": 0x0504, "GL_OUT_OF_MEMORY": 0x0505,
+    "GL_FRONT": 0x0404, "GL_BACK": 0x0405, "GL_FRONT_AND_BACK": 0x0408,
+    "GL_CW": 0x0900, "GL_CCW": 0x0901,
+    "GL_CULL_FACE": 0x0B44, "GL_CULL_FACE_MODE": 0x0B45, "GL_FRONT_FACE": 0x0B46,
+    "GL_LIGHTING": 0x0B50, "GL_LIGHT_MODEL_LOCAL_VIEWER": 0x0B51, "GL_LIGHT_MODEL_TWO_SIDE": 0x0B52,
+    "GL_LIGHT_MODEL_AMBIENT": 0x0B53, "GL_SHADE_MODEL": 0x0B54, "GL_COLOR_MATERIAL_FACE": 0x0B55,
+    "GL_COLOR_MATERIAL_PARAMETER": 0x0B56, "GL_COLOR_MATERIAL": 0x0B57, "GL_DEPTH_TEST": 0x0B71,
+    "GL_MATRIX_MODE": 0x0BA0, "GL_NORMALIZE": 0x0BA1, "GL_VIEWPORT": 0x0BA2,
+    "GL_MODELVIEW_STACK_DEPTH": 0x0BA3, "GL_PROJECTION_STACK_DEPTH": 0x0BA4,
+    "GL_MODELVIEW_MATRIX": 0x0BA6, "GL_PROJECTION_MATRIX": 0x0BA7,
+    "GL_CURRENT_COLOR": 0x0B00, "GL_CURRENT_NORMAL": 0x0B02,
+    "GL_MAX_LIGHTS": 0x0D31, "GL_MAX_MODELVIEW_STACK_DEPTH": 0x0D36, "GL_MAX_PROJECTION_STACK_DEPTH": 0x0D38,
+    "GL_RESCALE_NORMAL": 0x803A, "GL_LIGHT_MODEL_COLOR_CONTROL": 0x81F8, "GL_SINGLE_COLOR": 0x81F9,
+    "GL_SEPARATE_SPECULAR_COLOR": 0x81FA,
+    "GL_AMBIENT": 0x1200, "GL_DIFFUSE": 0x1201, "GL_SPECULAR": 0x1202, "GL_POSITION": 0x1203,
+    "GL_SPOT_DIRECTION": 0x1204, "GL_SPOT_EXPONENT": 0x1205, "GL_SPOT_CUTOFF": 0x1206,
+    "GL_CONSTANT_ATTENUATION": 0x1207, "GL_LINEAR_ATTENUATION": 0x1208, "GL_QUADRATIC_ATTENUATION": 0x1209,
+    "GL_COMPILE": 0x1300, "GL_COMPILE_AND_EXECUTE": 0x1301,
+    "GL_BYTE": 0x1400, "GL_UNSIGNED_BYTE": 0x1401, "GL_SHORT": 0x1402, "GL_UNSIGNED_SHORT": 0x1403,
+    "GL_INT": 0x1404, "GL_UNSIGNED_INT": 0x1405, "GL_FLOAT": 0x1406, "GL_DOUBLE": 0x140A,
+    "GL_EMISSION": 0x1600, "GL_SHININESS": 0x1601, "GL_AMBIENT_AND_DIFFUSE": 0x1602,
+    "GL_MODELVIEW": 0x1700, "GL_PROJECTION": 0x1701, "GL_TEXTURE": 0x1702,
+    "GL_FLAT": 0x1D00, "GL_SMOOTH": 0x1D01,
+    "GL_VERTEX_ARRAY": 0x8074, "GL_NORMAL_ARRAY": 0x8075, "GL_COLOR_ARRAY": 0x8076,
+    "GL_TEXTURE_COORD_ARRAY": 0x8078,
+    "GL_RENDER": 0x1C00, "GL_FEEDBACK": 0x1C01, "GL_3D_COLOR": 0x0602, "GL_4D_COLOR_TEXTURE": 0x0604,
+    "GL_LIGHT0": 0x4000, "GL_LIGHT1": 0x4001, "GL_LIGHT2": 0x4002, "GL_LIGHT3": 0x4003, "GL_LIGHT4": 0x4004,
+    "GL_LIGHT5": 0x4005, "GL_LIGHT6": 0x4006, "GL_LIGHT7": 0x4007,
+    "GL_COLOR_BUFFER_BIT": 0x4000, "GL_DEPTH_BUFFER_BIT": 0x0100,
+}
+"""Spec name -> value, for every enum the modelled calls take (kept here so the oracle needs no OpenGL)."""
+
+ENUM_NAMES: dict[int, str] = {}
+for _name, _value in ENUMS.items():
+    if _name not in ("GL_COLOR_BUFFER_BIT", "GL_NO_ERROR"):  # they share a value with GL_LIGHT0 / GL_POINTS
+        ENUM_NAMES.setdefault(_value, _name)
+
+# Argument kinds: enum, int, float, bool, floats (a fixed-size float vector: the v forms), array (client array
+# data: rows of numbers), indices (a list of ints).
+SIGNATURES: dict[str, tuple[str, ...]] = {
+    # matrices
+    "glMatrixMode": ("enum",), "glLoadIdentity": (), "glLoadMatrixf": ("floats16",), "glLoadMatrixd": ("floats16",),
+    "glMultMatrixf": ("floats16",), "glMultMatrixd": ("floats16",),
+    "glTranslatef": ("float", "float", "float"), "glTranslated": ("float", "float", "float"),
+    "glRotatef": ("float", "float", "float", "float"), "glRotated": ("float", "float", "float", "float"),
+    "glScalef": ("float", "float", "float"), "glScaled": ("float", "float", "float"),
+    "glPushMatrix": (), "glPopMatrix": (),
+    "glFrustum": ("float",) * 6, "glOrtho": ("float",) * 6,
+    "glViewport": ("int", "int", "int", "int"),
+    # lighting state
+    "glLightf": ("enum", "enum", "float"), "glLighti": ("enum", "enum", "int"),
+    "glLightfv": ("enum", "enum", "floats"), "glLightiv": ("enum", "enum", "floats"),
+    "glLightModelf": ("enum", "float"), "glLightModeli": ("enum", "intenum"),
+    "glLightModelfv": ("enum", "floats"), "glLightModeliv": ("enum", "floats"),
+    "glMaterialf": ("enum", "enum", "float"), "glMateriali": ("enum", "enum", "int"),
+    "glMaterialfv": ("enum", "enum", "floats"), "glMaterialiv": ("enum", "enum", "floats"),
+    "glColorMaterial": ("enum", "enum"),
+    "glColor3f": ("float",) * 3, "glColor4f": ("float",) * 4, "glColor3fv": ("floats3",), "glColor4fv": ("floats4",),
+    "glColor3ub": ("int",) * 3, "glColor4ub": ("int",) * 4,
+    "glNormal3f": ("float",) * 3, "glNormal3fv": ("floats3",),
+    # drawing
+    "glBegin": ("enum",), "glEnd": (),
+    "glVertex2f": ("float",) * 2, "glVertex3f": ("float",) * 3, "glVertex4f": ("float",) * 4,
+    "glVertex2fv": ("floats2",), "glVertex3fv": ("floats3",), "glVertex4fv": ("floats4",),
+    "glEnableClientState": ("enum",), "glDisableClientState": ("enum",),
+    "glVertexPointer": ("int", "enum", "int", "array"), "glNormalPointer": ("enum", "int", "array"),
+    "glColorPointer": ("int", "enum", "int", "array"),
+    "glDrawArrays": ("enum", "int", "int"), "glDrawElements": ("enum", "int", "enum", "indices"),
+    # enables and modes
+    "glEnable": ("enum",), "glDisable": ("enum",), "glShadeModel": ("enum",), "glFrontFace": ("enum",),
+    "glCullFace": ("enum",),
+    # display lists
+    "glNewList": ("int", "enum"), "glEndList": (), "glCallList": ("int",),
+    # queries: no output pointer; the value is what the stream is judged on
+    "glGetLightfv": ("enum", "enum"), "glGetMaterialfv": ("enum", "enum"), "glGetFloatv": ("enum",),
+    "glGetError": (),
+}
+"""Every call the state machine models, with the kinds of its arguments."""
+
+QUERIES = ("glGetLightfv", "glGetMaterialfv", "glGetFloatv", "glGetError")
+
+Arg = str | int | float | bool | tuple[Any, ...]
+
+
+@dataclass(frozen=True)
+class Call:
+    """One GL call: the function name and its arguments (see the module docstring for their forms)."""
+
+    name: str
+    args: tuple[Arg, ...] = ()
+
+    def c(self) -> str:
+        """The call as C (arrays and indices as compound literals)."""
+        kinds = SIGNATURES.get(self.name, ())
+        text = (_c_arg(a, kinds[j] if j < len(kinds) else "") for j, a in enumerate(self.args))
+        return f"{self.name}({', '.join(text)});"
+
+    def __str__(self) -> str:
+        return self.c()[:-1]
+
+
+@dataclass(frozen=True)
+class CallStream:
+    """The ordered calls of one program or test, from a freshly made context (GL's initial state)."""
+
+    calls: tuple[Call, ...]
+    name: str = ""
+    comment: str = ""
+    meta: dict[str, Any] = field(default_factory=dict, compare=False)
+
+    def __len__(self) -> int:
+        return len(self.calls)
+
+
+def enum_value(arg: Arg) -> int | None:
+    """The value of an enum argument ("GL_LIGHT0" or "0x4008"), or None if it is neither."""
+    if isinstance(arg, str):
+        if arg in ENUMS:
+            return ENUMS[arg]
+        if re.fullmatch(r"0x[0-9a-fA-F]+", arg):
+            return int(arg, 16)
+    return None
+
+
+def enum_arg(value: int) -> str:
+    """The argument form of an enum value: its name where litmus knows one, else hex."""
+    return ENUM_NAMES.get(int(value), f"0x{int(value):04X}")
+
+
+def _plain(a: Any) -> Arg:
+    if isinstance(a, list | tuple):
+        return tuple(_plain(x) for x in a)
+    if isinstance(a, bool):
+        return a
+    if isinstance(a, int):
+        return a
+    if isinstance(a, float):
+        return a
+    if hasattr(a, "tolist"):  # numpy scalars and arrays
+        return _plain(a.tolist())
+    return a
+
+
+def call(name: str, *args: Any) -> Call:
+    """A Call with its arguments made plain (lists and numpy arrays become tuples, numpy scalars numbers)."""
+    return Call(name, tuple(_plain(a) for a in args))
+
+
+def _c_number(x: Any) -> str:
+    if isinstance(x, bool):
+        return "GL_TRUE" if x else "GL_FALSE"
+    if isinstance(x, int):
+        return str(x)
+    return repr(float(x)) + "f" if math.isfinite(float(x)) else ("INFINITY" if x > 0 else "-INFINITY" if x < 0
+                                                                  else "NAN")
+
+
+def _c_arg(a: Arg, kind: str = "") -> str:
+    if isinstance(a, str):
+        return a
+    if isinstance(a, tuple):
+        flat = list(_flatten(a))
+        if kind == "indices":
+            return f"(const GLuint[]){{{', '.join(str(int(x)) for x in flat)}}}"
+        return f"(const GLfloat[]){{{', '.join(_c_number(float(x)) for x in flat)}}}"
+    if kind == "float":
+        return _c_number(float(a))
+    return _c_number(a)
+
+
+def _flatten(a: Any) -> Iterable[Any]:
+    if isinstance(a, tuple | list):
+        for x in a:
+            yield from _flatten(x)
+    else:
+        yield a
+
+
+def to_c(stream: CallStream, name: str = "litmus_calls") -> str:
+    """The stream as a C function that makes its calls, in order, on the current context.
+
+    Queries become reads into a scratch variable, glGetError a call whose result is dropped.
+    """
+    lines = ["#include <GL/gl.h>", ""]
+    if stream.comment:
+        lines += ["/* " + stream.comment.replace("*/", "* /") + " */"]
+    lines += [f"void {name}(void)", "{", "    GLfloat got[16];", "    (void)got;"]
+    for k, c in enumerate(stream.calls):
+        if c.name in ("glGetLightfv", "glGetMaterialfv", "glGetFloatv"):
+            text = f"{c.name}({', '.join(_c_arg(a, 'enum') for a in c.args)}, got);"
+        elif c.name == "glGetError":
+            text = "(void)glGetError();"
+        else:
+            text = c.c()
+        lines.append(f"    {text}  /* {k} */")
+    lines += ["}", ""]
+    return "\n".join(lines)
+
+
+# ----------------------------------------------------------------------------------------------------------
+# JSON
+
+
+class StreamFormatError(ValueError):
+    """A call stream that does not parse: the field path and what is wrong, one line."""
+
+
+def stream_to_json(stream: CallStream) -> dict[str, Any]:
+    out: dict[str, Any] = {"format": FORMAT, "version": VERSION}
+    if stream.name:
+        out["name"] = stream.name
+    if stream.comment:
+        out["comment"] = stream.comment
+    if stream.meta:
+        out["meta"] = stream.meta
+    out["calls"] = [[c.name, *(_json_arg(a) for a in c.args)] for c in stream.calls]
+    return out
+
+
+def _json_arg(a: Arg) -> Any:
+    if isinstance(a, tuple):
+        return [_json_arg(x) for x in a]
+    if isinstance(a, float) and not math.isfinite(a):
+        return "inf" if a > 0 else "-inf" if a < 0 else "nan"
+    return a
+
+
+def _from_json_arg(a: Any) -> Arg:
+    if isinstance(a, list):
+        return tuple(_from_json_arg(x) for x in a)
+    if a in ("inf", "-inf", "nan"):
+        return float(a)
+    return a
+
+
+def is_stream_json(data: Any) -> bool:
+    return isinstance(data, dict) and data.get("format") == FORMAT
+
+
+def stream_from_json(data: Any) -> CallStream:
+    """Parse the JSON form; every problem is a StreamFormatError naming its field (``calls[3][1]``)."""
+    if not isinstance(data, dict):
+        raise StreamFormatError(f"call stream: a JSON object is needed, not {type(data).__name__}")
+    if data.get("format") != FORMAT:
+        raise StreamFormatError(f"format: {data.get('format')!r}: must be {FORMAT!r}")
+    version = data.get("version")
+    if version != VERSION:
+        raise StreamFormatError(f"version: {version!r}: this litmus reads version {VERSION}")
+    unknown = sorted(set(data) - {"format", "version", "name", "comment", "meta", "calls"})
+    if unknown:
+        raise StreamFormatError(f"{unknown[0]}: unknown field (allowed: format, version, name, comment, meta, calls)")
+    raw = data.get("calls")
+    if not isinstance(raw, list):
+        raise StreamFormatError("calls: must be a list of [name, arg, ...] lists")
+    calls = []
+    for k, entry in enumerate(raw):
+        if not isinstance(entry, list) or not entry or not isinstance(entry[0], str):
+            raise StreamFormatError(f"calls[{k}]: must be a list [name, arg, ...] with the GL function's name first")
+        calls.append(Call(entry[0], tuple(_from_json_arg(a) for a in entry[1:])))
+    stream = CallStream(tuple(calls), name=str(data.get("name", "")), comment=str(data.get("comment", "")),
+                        meta=dict(data.get("meta") or {}))
+    problems = stream_problems(stream)
+    if problems:
+        raise StreamFormatError(problems[0])
+    return stream
+
+
+def read_stream(text: str) -> CallStream:
+    return stream_from_json(json.loads(text))
+
+
+def write_stream(stream: CallStream) -> str:
+    return json.dumps(stream_to_json(stream), indent=None, separators=(",", ":")).replace('],["', '],\n["') + "\n"
+
+
+_VECTOR_SIZES = {"floats2": 2, "floats3": 3, "floats4": 4, "floats16": 16}
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, int | float) and not isinstance(x, bool)
+
+
+def _arg_problem(kind: str, a: Any) -> str | None:
+    """What is wrong with one argument of a modelled call, or None. Values GL itself rejects are not
+    problems: a stream may make erroneous calls on purpose, to judge GL's errors."""
+    if kind == "enum":
+        return None if enum_value(a) is not None else f"{a!r}: must be a GL enum name or 0x hex value"
+    if kind == "intenum":
+        return None if (_is_number(a) or isinstance(a, bool) or enum_value(a) is not None) else \
+            f"{a!r}: must be a number or a GL enum"
+    if kind == "int":
+        return None if isinstance(a, int) and not isinstance(a, bool) else f"{a!r}: must be an integer"
+    if kind == "float":
+        return None if _is_number(a) else f"{a!r}: must be a number"
+    if kind == "floats":
+        ok = isinstance(a, tuple) and 1 <= len(a) <= 16 and all(_is_number(x) for x in a)
+        return None if ok else f"{a!r}: must be a list of 1 to 16 numbers"
+    if kind in _VECTOR_SIZES:
+        n = _VECTOR_SIZES[kind]
+        ok = isinstance(a, tuple) and len(a) == n and all(_is_number(x) for x in a)
+        return None if ok else f"{a!r}: must be a list of {n} numbers"
+    if kind == "array":
+        ok = isinstance(a, tuple) and all(
+            isinstance(r, tuple) and all(_is_number(x) for x in r) for r in a)
+        return None if ok else "must be a list of rows of numbers (the array's elements)"
+    if kind == "indices":
+        ok = isinstance(a, tuple) and all(isinstance(x, int) and not isinstance(x, bool) and x >= 0 for x in a)
+        return None if ok else "must be a list of non-negative integers"
+    raise AssertionError(kind)
+
+
+def stream_problems(stream: CallStream) -> list[str]:
+    """Structural problems of the modelled calls (arity and argument kinds), each naming its field."""
+    out = []
+    for k, c in enumerate(stream.calls):
+        sig = SIGNATURES.get(c.name)
+        if sig is None:
+            if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", c.name):
+                out.append(f"calls[{k}][0]: {c.name!r}: must be a GL function name")
+            continue  # unmodelled: kept, and judged as 'not judged' where it matters
+        if len(c.args) != len(sig):
+            out.append(f"calls[{k}]: {c.name} takes {len(sig)} argument(s) ({', '.join(sig) or 'none'}), "
+                       f"not {len(c.args)}")
+            continue
+        for j, (kind, a) in enumerate(zip(sig, c.args, strict=True)):
+            problem = _arg_problem(kind, a)
+            if problem:
+                out.append(f"calls[{k}][{j + 1}]: {c.name}: {problem}")
+    return out
+
+
+def modelled(calls: Sequence[Call]) -> bool:
+    return all(c.name in SIGNATURES for c in calls)
