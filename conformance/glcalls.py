@@ -23,6 +23,9 @@ from typing import Any
 
 import numpy as np
 
+from oracle.calls import ENUMS as STREAM_ENUMS
+from oracle.calls import CallStream, enum_arg
+from oracle.calls import call as stream_call
 from oracle.scene import (
     DEFAULT_COLOR,
     DEFAULT_NORMAL,
@@ -407,3 +410,33 @@ class PointLoop:
 
     def __str__(self) -> str:
         return f"glLoadMatrixf({self.matrices.name}[i]) + glDrawArrays(GL_POINTS, i, 1) for each vertex i"
+
+
+# ----------------------------------------------------------------------------------------------------------
+# As a call stream (oracle.calls): the form the GL state machine (oracle.glstate) and stream files take
+
+
+def _stream_arg(a: Any) -> Any:
+    if isinstance(a, GLenum):
+        return a.text if STREAM_ENUMS.get(a.text) == a.value else enum_arg(a.value)
+    if isinstance(a, ArrayRef):
+        data = np.asarray(a.data, dtype=np.float64)
+        rows = data.reshape(data.shape[0], -1) if data.ndim > 1 else data.reshape(-1, 1)
+        return tuple(tuple(float(x) for x in row) for row in rows)
+    if isinstance(a, OutBuffer):
+        raise ValueError(f"{a.name}: an output buffer has no call-stream form")
+    if isinstance(a, tuple):
+        return tuple(float(x) for x in a)
+    return a
+
+
+def to_stream(calls: Sequence[GLCall | PointLoop], name: str = "", comment: str = "") -> CallStream:
+    """The calls as an ``oracle.calls.CallStream``: enums by their spec names (hex where the name is not the
+    spec's, as "GL_LIGHT0 + 9"), client arrays as tuples of rows. A PointLoop (the point probe's per-vertex
+    loop) has no stream form: ValueError."""
+    out = []
+    for c in calls:
+        if isinstance(c, PointLoop):
+            raise ValueError("a PointLoop (the point probe's per-vertex draw loop) has no call-stream form")
+        out.append(stream_call(c.name, *(_stream_arg(a) for a in c.args)))
+    return CallStream(tuple(out), name=name, comment=comment)

@@ -1,0 +1,190 @@
+"""The fixed-function lighting subset of GL 2.1 as a state machine: ``execute(stream)`` runs a call stream
+(``oracle.calls.CallStream``) from GL's initial state, call by call, and returns every draw with the state
+it was lit under, every query with the value GL must return, and every error GL must record.
+
+The rules, each with its section of the GL 2.1 specification, live with the commands they govern:
+``glstate_transform`` (2.11: matrices, stacks, viewport), ``glstate_lighting`` (2.7 and 2.14: current
+colour and normal, lights, light model, materials, colour material), ``glstate_enables`` (glEnable and
+the modes), ``glstate_drawing`` (2.6 Begin/End, 2.8 vertex arrays), ``glstate_queries`` (6.1, 2.5
+glGetError), ``glstate_errors`` (2.5: the error flags), ``glstate_unmodelled`` (calls and capabilities
+litmus does not model). This module dispatches the calls and holds what governs them all:
+
+* 2.5: an erroneous call records its error and changes nothing else;
+* 2.6.3: between glBegin and glEnd only glVertex, glColor, glNormal, glMaterial, glCallList, glEnd (and,
+  unmodelled, glTexCoord, glEdgeFlag, glEvalCoord, glArrayElement...) are allowed; anything else is
+  GL_INVALID_OPERATION and ignored (a query's value then undefined); for the client-state commands an
+  error "may or may not be generated" and GL's operation is undefined;
+* 5.4: display lists. glNewList(n, GL_COMPILE | GL_COMPILE_AND_EXECUTE) ... glEndList records the commands
+  between them, except those executed at once (queries, client state and pointers, the list commands...);
+  glDrawArrays / glDrawElements are recorded with their array data as it is at compile time; errors of
+  recorded commands happen when the list executes; glCallList nests up to 64 levels (the minimum of
+  GL_MAX_LIST_NESTING, and Mesa's) and beyond that is ignored; a list replaced by glNewList keeps its old
+  contents until glEndList.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from oracle.calls import QUERIES, SIGNATURES, Call, CallStream, stream_problems
+from oracle.glstate_arrays import ClientArrays
+from oracle.glstate_drawing import DrawingCalls
+from oracle.glstate_enables import EnableCalls
+from oracle.glstate_lighting import LightingCalls
+from oracle.glstate_queries import QueryCalls
+from oracle.glstate_scene import shade_draw
+from oracle.glstate_state import GLState, ListCompile
+from oracle.glstate_transform import TransformCalls
+from oracle.glstate_types import Draw, Execution, GLError, Query, Segment
+from oracle.glstate_unmodelled import TEXTURE_UNIT_CALLS, classify, compiled
+
+__all__ = ["Draw", "Execution", "GLError", "GLState", "Query", "Segment", "execute", "shade_draw"]
+
+MAX_LIST_NESTING = 64
+# 2.6.3: the modelled commands allowed between glBegin and glEnd
+INSIDE_BEGIN_END = frozenset({
+    "glVertex2f", "glVertex3f", "glVertex4f", "glVertex2fv", "glVertex3fv", "glVertex4fv", "glColor3f", "glColor4f",
+    "glColor3fv", "glColor4fv", "glColor3ub", "glColor4ub", "glNormal3f", "glNormal3fv", "glMaterialf",
+    "glMateriali", "glMaterialfv", "glMaterialiv", "glCallList", "glEnd",
+})
+# 2.6.3: not allowed between glBegin and glEnd, but GL may or may not record an error; if not, undefined
+MAY_NOT_ERROR = frozenset({"glEnableClientState", "glDisableClientState", "glVertexPointer", "glNormalPointer",
+                           "glColorPointer"})
+
+
+@dataclass(frozen=True)
+class CompiledDraw:
+    """glDrawArrays / glDrawElements in a display list, with the client arrays at compile time (5.4)."""
+
+    call: Call
+    arrays: ClientArrays
+
+
+Entry = Call | CompiledDraw
+
+
+class Machine(TransformCalls, LightingCalls, EnableCalls, DrawingCalls, QueryCalls):
+    """Runs calls against a GLState, collecting draws, queries and errors."""
+
+    def run(self, stream: CallStream) -> None:
+        for k, c in enumerate(stream.calls):
+            self.top = k
+            self.dispatch(c, (k,), 0, from_list=False)
+        if self.open is not None:
+            self.top = self.open.call
+            why = f"glBegin at call {self.open.call} has no glEnd: the primitive was never finished"
+            self.finish_open(self.open.path, [why])
+
+    def dispatch(self, entry: Entry, path: tuple[int, ...], depth: int, *, from_list: bool) -> None:
+        """One call: recorded into the list being compiled and/or executed (5.4)."""
+        st = self.state
+        name = entry.call.name if isinstance(entry, CompiledDraw) else entry.name
+        if not from_list and st.compiling is not None and compiled(name):
+            assert isinstance(entry, Call)
+            if name in ("glDrawArrays", "glDrawElements"):
+                st.compiling.entries.append(CompiledDraw(entry, st.client_arrays()))
+            else:
+                st.compiling.entries.append(entry)
+            if not st.compiling.execute:
+                return
+        self.execute_entry(entry, path, depth)
+
+    def execute_entry(self, entry: Entry, path: tuple[int, ...], depth: int) -> None:
+        call = entry.call if isinstance(entry, CompiledDraw) else entry
+        name = call.name
+        if name not in SIGNATURES:
+            self.unmodelled_call(call, path)
+            return
+        if self.open is not None and name not in INSIDE_BEGIN_END:
+            self.inside_begin_end(call, path)
+            return
+        if name == "glCallList":
+            self.call_list(call, path, depth)
+        elif name in ("glNewList", "glEndList"):
+            getattr(self, "_" + name)(call, path)
+        elif isinstance(entry, CompiledDraw):
+            getattr(self, name)(call, path, entry.arrays)
+        else:
+            getattr(self, name)(call, path)
+
+    def inside_begin_end(self, call: Call, path: tuple[int, ...]) -> None:
+        """A modelled command that 2.6.3 does not allow between glBegin and glEnd."""
+        if call.name in MAY_NOT_ERROR:
+            why = f"{call.name} at call {self.top} between glBegin and glEnd: GL may or may not record an error, " \
+                  "and if not its operation is undefined (2.6.3)"
+            self.taint(f"{call.name}@{self.top}", why)
+            self.state.errors.mark_unknown(why)
+            return
+        self.error(path, "GL_INVALID_OPERATION", f"{call.name} between glBegin and glEnd (2.6.3)")
+        if call.name in QUERIES:
+            self.query(call, path, (), defined=False)
+
+    # -- display lists (5.4) -----------------------------------------------------------------------------
+
+    def _glNewList(self, call: Call, path: tuple[int, ...]) -> None:
+        st = self.state
+        n, mode = int(call.args[0]) & 0xFFFFFFFF, self.enum(call.args[1])
+        if n == 0:
+            self.error(path, "GL_INVALID_VALUE", "glNewList: list 0 (5.4)")
+        elif mode not in (0x1300, 0x1301):
+            self.error(path, "GL_INVALID_ENUM", "glNewList: mode is not GL_COMPILE or GL_COMPILE_AND_EXECUTE (5.4)")
+        elif st.compiling is not None:
+            self.error(path, "GL_INVALID_OPERATION", "glNewList while a list is being compiled (5.4)")
+        else:
+            st.compiling = ListCompile(n, mode == 0x1301, [], self.top)
+
+    def _glEndList(self, call: Call, path: tuple[int, ...]) -> None:
+        st = self.state
+        if st.compiling is None:
+            self.error(path, "GL_INVALID_OPERATION", "glEndList without glNewList (5.4)")
+            return
+        st.lists[st.compiling.name] = tuple(st.compiling.entries)
+        st.compiling = None
+
+    def call_list(self, call: Call, path: tuple[int, ...], depth: int) -> None:
+        """glCallList: run the list's entries, unless nested deeper than GL_MAX_LIST_NESTING (then ignored)."""
+        if depth >= MAX_LIST_NESTING:
+            return
+        for j, entry in enumerate(self.state.lists.get(int(call.args[0]) & 0xFFFFFFFF, ())):
+            self.dispatch(entry, (*path, j), depth + 1, from_list=True)
+
+    # -- unmodelled calls --------------------------------------------------------------------------------
+
+    def unmodelled_call(self, call: Call, path: tuple[int, ...]) -> None:
+        """A call outside SIGNATURES: what it may affect (glstate_unmodelled.classify) is marked unjudged."""
+        st = self.state
+        self.unmodelled.append((self.top, call.name))
+        why = f"{call.name} at call {self.top}: litmus does not model it"
+        st.errors.mark_unknown(why)
+        if call.name in TEXTURE_UNIT_CALLS:
+            st.texture_unit_unknown = why
+        effect = classify(call.name, call.args)
+        if effect.kind == "primitive":
+            if effect.resets:
+                st.primitive_state.pop(call.name, None)
+            else:
+                st.primitive_state[call.name] = (self.top, effect.primitives)
+        elif effect.kind == "pixel":
+            if effect.resets:
+                st.pixel_state.pop(call.name, None)
+            else:
+                st.pixel_state[call.name] = self.top
+        elif effect.kind == "vertex":
+            self.taint(f"{call.name}@{self.top}", why)
+
+
+def execute(stream: CallStream, *, max_lights: int = 8, max_modelview_depth: int = 32, max_projection_depth: int = 2,
+            viewport: tuple[int, int, int, int] = (0, 0, 64, 64), max_texture_depth: int = 2) -> Execution:
+    """Run ``stream`` from GL's initial state (``viewport``: the drawable's, which GL starts with; the limits:
+    the implementation's, the spec's minimums by default). Raises ValueError if a modelled call's arguments
+    do not parse (``oracle.calls.stream_problems``)."""
+    problems = stream_problems(stream)
+    if problems:
+        raise ValueError(f"call stream {stream.name or '(unnamed)'}: {problems[0]}")
+    depths = {"modelview": max_modelview_depth, "projection": max_projection_depth, "texture": max_texture_depth}
+    state = GLState(max_lights=max_lights, max_depths=depths, viewport=tuple(int(v) for v in viewport))
+    machine = Machine(state)
+    machine.run(stream)
+    draws: Sequence[Draw] = sorted(machine.draws, key=lambda d: d.ordinal)
+    return Execution(list(draws), machine.queries, machine.errors, machine.unmodelled, state)

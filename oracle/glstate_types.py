@@ -1,0 +1,96 @@
+"""What the GL state machine (``oracle.glstate``) reports for a call stream: the draws with the state each was
+lit under, the queries with the values GL must return, the errors GL must record.
+
+Plain frozen data, so that a stream's expectations can be compared, printed and judged without the machine.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+from oracle.scene import Scene
+
+if TYPE_CHECKING:
+    from oracle.glstate_state import GLState
+
+
+@dataclass(frozen=True)
+class Segment:
+    """Vertices [start, stop) of a draw lit under one lighting state.
+
+    ``scene`` is that state with exactly those vertices, primitive "points" (any count is valid). A draw has
+    more than one where glMaterial changed a property between glVertex calls (GL 2.1 section 2.6.3).
+    """
+
+    start: int
+    stop: int
+    scene: Scene
+
+
+@dataclass(frozen=True)
+class Draw:
+    """One executed draw command (glBegin, glDrawArrays, glDrawElements): what GL drew and under which state.
+
+    ``scene`` holds every vertex GL received (positions, normals, colours); its primitive is ``primitive``
+    where the vertex count is a valid one for it, else "points" (a Scene may not hold 5 vertices of
+    triangles). The segments cover the judged vertices only: those of complete primitives (2.6.1: an
+    incomplete one is ignored), so a draw with none has no segment. ``pixel_not_judged`` repeats every reason of
+    ``vertex_not_judged``: the pixels are made from the vertex colours.
+    """
+
+    ordinal: int
+    call: int
+    path: tuple[int, ...]
+    primitive: str
+    scene: Scene
+    segments: tuple[Segment, ...]
+    elements: tuple[int, ...] | None
+    cull: str | None
+    vertex_not_judged: str
+    pixel_not_judged: str
+    provenance: dict[str, int] = field(compare=False)
+
+    @property
+    def judged(self) -> int:
+        """How many vertices (from the first) belong to complete primitives."""
+        return self.segments[-1].stop if self.segments else 0
+
+
+@dataclass(frozen=True)
+class Query:
+    """A glGet* / glGetError call and the value GL must return.
+
+    glGetError: ``value`` is the error a GL with one error flag returns (the first recorded since the last
+    glGetError, Mesa's behaviour), ``pending`` every error name a GL with several flag-code pairs may return
+    instead (GL 2.1 section 2.5). ``defined`` is False where the spec leaves the value undefined.
+    """
+
+    call: int
+    path: tuple[int, ...]
+    name: str
+    args: tuple[Any, ...]
+    value: tuple[float, ...]
+    pending: tuple[str, ...] = ()
+    defined: bool = True
+
+
+@dataclass(frozen=True)
+class GLError:
+    """An error GL must record: at which call, which error, and the rule (with its spec section)."""
+
+    call: int
+    path: tuple[int, ...]
+    error: str
+    why: str
+
+
+@dataclass
+class Execution:
+    """Everything ``execute`` found, in the order the calls ran."""
+
+    draws: list[Draw]
+    queries: list[Query]
+    errors: list[GLError]
+    unmodelled: list[tuple[int, str]]
+    state: GLState

@@ -1,0 +1,150 @@
+"""What litmus knows about the GL it does not model: calls outside ``oracle.calls.SIGNATURES`` and the
+capabilities glEnable takes besides the lighting ones.
+
+Every unmodelled call falls in one class, from the most to the least trusting:
+
+* harmless: changes nothing a draw is judged on (clearing, flushing, hints, pixel storage, queries, the
+  window system's calls);
+* cap-gated: state that matters only while a capability is enabled (blending, fog, texturing, depth,
+  stencil, scissor, stipple, clip planes...): the capability itself marks the pixels unjudged;
+* primitive: state that matters for some primitives only, until the call restores its default
+  (glLineWidth for lines, glPointSize for points, glPolygonMode for polygons);
+* pixel: changes the pixels but no vertex colour (colour mask, draw buffer, depth range, raster drawing);
+* vertex: may change vertex colours (secondary colour, generic attributes, programs, attribute stacks,
+  other matrix loads, list deletion, buffer objects, anything litmus has never heard of).
+
+Where a call's class is not known it is ``vertex``: a draw is never judged that an unknown call might affect.
+Which commands a display list does not compile but executes at once is here too (5.4).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from oracle.calls import enum_value
+
+HARMLESS_CALLS = frozenset({
+    "glClear", "glClearColor", "glClearDepth", "glClearDepthf", "glClearStencil", "glClearAccum", "glClearIndex",
+    "glFlush", "glFinish", "glHint", "glPixelStorei", "glPixelStoref", "glReadPixels", "glPixelZoom",
+    "glGenLists", "glDeleteQueries", "glGenQueries", "glBeginQuery", "glEndQuery",
+    "glPassThrough", "glInitNames", "glLoadName", "glPushName", "glPopName",
+})
+# window-system bindings and state queries: never GL state that lighting or rasterisation reads
+HARMLESS_PREFIXES = ("glX", "egl", "wgl", "agl", "CGL", "glut", "OSMesa", "glGet", "glIs")
+# state read only while its capability is enabled (the capability marks the pixels unjudged) or only by
+# texturing, fog, the colour index mode, polygon edges: nothing a vertex colour depends on
+CAP_GATED_PREFIXES = (
+    "glBlend", "glFog", "glTex", "glBindTexture", "glGenTextures", "glDeleteTextures", "glPrioritizeTextures",
+    "glCopyTex", "glCompressedTex", "glAlphaFunc", "glDepthFunc", "glDepthMask", "glStencil", "glScissor",
+    "glLineStipple", "glPolygonStipple", "glLogicOp", "glClipPlane", "glPolygonOffset", "glSampleCoverage",
+    "glColorTable", "glColorSubTable", "glConvolution", "glSeparableFilter", "glHistogram", "glMinmax",
+    "glResetHistogram", "glResetMinmax", "glMultiTexCoord", "glEdgeFlag", "glIndex", "glClientActiveTexture",
+    "glActiveTexture",
+)
+# the texture unit the matrix stack commands address in GL_TEXTURE mode
+TEXTURE_UNIT_CALLS = frozenset({"glActiveTexture", "glActiveTextureARB"})
+LINES = frozenset({"lines", "line_strip", "line_loop"})
+POLYGONS = frozenset({"triangles", "triangle_strip", "triangle_fan", "quads", "quad_strip", "polygon"})
+# call -> (the primitives its state applies to, its default arguments)
+PRIMITIVE_CALLS: dict[str, tuple[frozenset[str], tuple[Any, ...]]] = {
+    "glLineWidth": (LINES, (1.0,)),
+    "glPointSize": (frozenset({"points"}), (1.0,)),
+    "glPolygonMode": (POLYGONS, (0x0408, 0x1B02)),  # GL_FRONT_AND_BACK, GL_FILL
+}
+_EXTRA_ENUMS = {"GL_FILL": 0x1B02, "GL_TRUE": 1, "GL_FALSE": 0}
+PIXEL_CALLS = frozenset({
+    "glColorMask", "glDrawBuffer", "glDrawBuffers", "glReadBuffer", "glDepthRange", "glDepthRangef", "glAccum",
+    "glDrawPixels", "glCopyPixels", "glBitmap", "glPointParameterf", "glPointParameteri", "glPointParameterfv",
+    "glPointParameteriv", "glBindFramebuffer", "glBindFramebufferEXT", "glPixelTransferf", "glPixelTransferi",
+    "glPixelMapfv", "glPixelMapuiv", "glPixelMapusv", "glShadeModelEXT",
+})
+PIXEL_PREFIXES = ("glRasterPos", "glWindowPos")
+PIXEL_DEFAULTS: dict[str, tuple[Any, ...]] = {"glColorMask": (1, 1, 1, 1)}
+
+
+@dataclass(frozen=True)
+class Effect:
+    """The class of an unmodelled call (see the module docstring) and, for "primitive" and "pixel", whether
+    this call restores the default (its state then no longer matters)."""
+
+    kind: str  # "harmless", "cap_gated", "primitive", "pixel", "vertex"
+    primitives: frozenset[str] = frozenset()
+    resets: bool = False
+
+
+def _number(a: Any) -> float | None:
+    if isinstance(a, str):
+        value = _EXTRA_ENUMS.get(a, enum_value(a))
+        return None if value is None else float(value)
+    return float(a) if isinstance(a, int | float) else None
+
+
+def _is_default(args: tuple[Any, ...], default: tuple[Any, ...]) -> bool:
+    return len(args) == len(default) and all(_number(a) == float(b) for a, b in zip(args, default, strict=True))
+
+
+def classify(name: str, args: tuple[Any, ...] = ()) -> Effect:
+    """The class of the unmodelled call ``name(args)``."""
+    if name in HARMLESS_CALLS or name.startswith(HARMLESS_PREFIXES):
+        return Effect("harmless")
+    if name in PRIMITIVE_CALLS:
+        prims, default = PRIMITIVE_CALLS[name]
+        return Effect("primitive", prims, _is_default(args, default))
+    if name in PIXEL_CALLS or name.startswith(PIXEL_PREFIXES):
+        default = PIXEL_DEFAULTS.get(name)
+        return Effect("pixel", resets=default is not None and _is_default(args, default))
+    if name.startswith(CAP_GATED_PREFIXES):
+        return Effect("cap_gated")
+    return Effect("vertex")
+
+
+# glEnable / glDisable capabilities besides the lighting ones, by value
+PIXEL_CAPS: dict[int, str] = {
+    0x0BC0: "GL_ALPHA_TEST", 0x0BE2: "GL_BLEND", 0x0BF2: "GL_COLOR_LOGIC_OP", 0x0BF1: "GL_INDEX_LOGIC_OP",
+    0x0B71: "GL_DEPTH_TEST", 0x0B60: "GL_FOG", 0x0B20: "GL_LINE_SMOOTH", 0x0B24: "GL_LINE_STIPPLE",
+    0x0B10: "GL_POINT_SMOOTH", 0x0B41: "GL_POLYGON_SMOOTH", 0x0B42: "GL_POLYGON_STIPPLE",
+    0x8037: "GL_POLYGON_OFFSET_FILL", 0x2A02: "GL_POLYGON_OFFSET_LINE", 0x2A01: "GL_POLYGON_OFFSET_POINT",
+    0x0C11: "GL_SCISSOR_TEST", 0x0B90: "GL_STENCIL_TEST", 0x0DE0: "GL_TEXTURE_1D", 0x0DE1: "GL_TEXTURE_2D",
+    0x806F: "GL_TEXTURE_3D", 0x8513: "GL_TEXTURE_CUBE_MAP", 0x84F5: "GL_TEXTURE_RECTANGLE",
+    0x0C60: "GL_TEXTURE_GEN_S", 0x0C61: "GL_TEXTURE_GEN_T", 0x0C62: "GL_TEXTURE_GEN_R", 0x0C63: "GL_TEXTURE_GEN_Q",
+    **{0x3000 + i: f"GL_CLIP_PLANE{i}" for i in range(6)},
+    0x8458: "GL_COLOR_SUM", 0x809E: "GL_SAMPLE_ALPHA_TO_COVERAGE", 0x809F: "GL_SAMPLE_ALPHA_TO_ONE",
+    0x80A0: "GL_SAMPLE_COVERAGE", 0x8861: "GL_POINT_SPRITE", 0x8642: "GL_VERTEX_PROGRAM_POINT_SIZE",
+    0x8804: "GL_FRAGMENT_PROGRAM_ARB", 0x80D0: "GL_COLOR_TABLE", 0x8010: "GL_CONVOLUTION_1D",
+    0x8011: "GL_CONVOLUTION_2D", 0x8012: "GL_SEPARABLE_2D", 0x8024: "GL_HISTOGRAM", 0x802E: "GL_MINMAX",
+}
+# enabled by default or read only by commands litmus does not model (evaluators): no judged effect
+HARMLESS_CAPS: dict[int, str] = {
+    0x0BD0: "GL_DITHER", 0x809D: "GL_MULTISAMPLE", 0x0D80: "GL_AUTO_NORMAL", 0x8643: "GL_VERTEX_PROGRAM_TWO_SIDE",
+    **{v: f"GL_MAP1_0x{v:04X}" for v in range(0x0D90, 0x0D99)},
+    **{v: f"GL_MAP2_0x{v:04X}" for v in range(0x0DB0, 0x0DB9)},
+}
+# client arrays glEnableClientState takes besides the three modelled ones; the secondary colour reaches vertex
+# colours (colour sum), the others only texturing, fog, colour index mode and polygon edges
+OTHER_CLIENT_ARRAYS: dict[int, str] = {
+    0x8077: "GL_INDEX_ARRAY", 0x8078: "GL_TEXTURE_COORD_ARRAY", 0x8079: "GL_EDGE_FLAG_ARRAY",
+    0x8457: "GL_FOG_COORD_ARRAY", 0x845E: "GL_SECONDARY_COLOR_ARRAY",
+}
+VERTEX_CLIENT_ARRAYS = frozenset({0x845E})
+
+# 5.4: commands a display list does not compile; they execute at once, also while a list is being compiled
+_NOT_COMPILED = frozenset({
+    "glNewList", "glEndList", "glGenLists", "glDeleteLists", "glFeedbackBuffer", "glSelectBuffer", "glRenderMode",
+    "glColorPointer", "glFogCoordPointer", "glEdgeFlagPointer", "glIndexPointer", "glNormalPointer",
+    "glTexCoordPointer", "glSecondaryColorPointer", "glVertexPointer", "glVertexAttribPointer",
+    "glClientActiveTexture", "glInterleavedArrays", "glEnableClientState", "glDisableClientState",
+    "glEnableVertexAttribArray", "glDisableVertexAttribArray", "glPushClientAttrib", "glPopClientAttrib",
+    "glPixelStorei", "glPixelStoref", "glReadPixels", "glGenTextures", "glDeleteTextures",
+    "glAreTexturesResident", "glGenQueries", "glDeleteQueries", "glBindBuffer", "glDeleteBuffers", "glGenBuffers",
+    "glBufferData", "glBufferSubData", "glMapBuffer", "glUnmapBuffer", "glFlush", "glFinish", "glCreateProgram",
+    "glCreateShader", "glDeleteProgram", "glDeleteShader", "glAttachShader", "glBindAttribLocation",
+    "glCompileShader", "glDetachShader", "glLinkProgram", "glShaderSource", "glValidateProgram",
+})
+_WINDOW_SYSTEM = ("glX", "egl", "wgl", "agl", "CGL", "glut", "OSMesa")
+
+
+def compiled(name: str) -> bool:
+    """Whether a display list being compiled records ``name`` (5.4): queries, client state and the list
+    commands themselves execute at once instead; window-system calls are no GL commands at all."""
+    return not (name in _NOT_COMPILED or name.startswith(("glGet", "glIs")) or name.startswith(_WINDOW_SYSTEM))
