@@ -56,8 +56,16 @@ FEATURES: dict[str, str] = {
     "gl_errors": "GL_INVALID_VALUE / GL_INVALID_ENUM, and erroneous calls leave state unchanged",
     "hard_regions": "where methods fail: grazing light, cone edge, exponents 0 and 128, h near 0, light at the "
                     "vertex, extreme attenuation, tiny normals, the highlight centre",
+    "call_order": "call streams: glMaterial, glColor, glColorMaterial and its enable in every order, material "
+                  "changes inside glBegin/glEnd, tracked-material queries",
+    "matrix_stacks": "call streams: lights set under each matrix mode and stack depth, push/pop, their errors",
+    "display_lists": "call streams: display lists compiling lighting state and draws, COMPILE_AND_EXECUTE",
+    "immediate_mode": "call streams: glBegin/glEnd with glNormal/glColor per vertex against client arrays",
 }
 """Feature name -> what it covers. Each is a pytest marker and a row of the report's matrix."""
+
+STREAM_PROBE = "calls"
+"""How a backend runs a call stream: feedback of the whole stream, queries and errors call by call, an image."""
 
 PROBES = ("feedback", "point", "image")
 """How a backend is read: feedback-mode vertex colours, one-pixel points in a float framebuffer, an image."""

@@ -8,10 +8,13 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from conformance.vocabulary import PROBE_STATUSES, PROBES
+from conformance.vocabulary import PROBE_STATUSES, PROBES, STREAM_PROBE
+from oracle.calls import CallStream
 from oracle.scene import Scene
 
-ARRAY_FIELDS = ("colors", "window", "vertex_index", "polygon", "image", "image_float")
+ARRAY_FIELDS = ("colors", "window", "vertex_index", "polygon", "image", "image_float", "draw")
+INDEX_FIELDS = ("vertex_index", "polygon", "draw")
+"""The ARRAY_FIELDS that hold indices (int64); the others are float64."""
 
 
 @dataclass
@@ -25,6 +28,11 @@ class ProbeResult:
     (NaN where the vertex drew nothing).
     image: ``image`` (H, W, 4) the 8-bit framebuffer / 255, ``image_float`` the same from a GL_RGBA32F one;
     row 0 is window y = 0 (GL's bottom-up order), so image[y, x] is the pixel centred at (x + .5, y + .5).
+    calls (one call stream): the feedback fields of the whole stream, ``draw`` (M,) the draw each vertex
+    belongs to (0-based, in execution order) and ``vertex_index`` its ordinal inside its glBegin/glEnd or its
+    array element (-1: a vertex clipping made); ``image``/``image_float`` when a size was given; ``gl_errors``
+    call by call (the status stays "ok": a stream may err on purpose); ``state``: ``draws``, ``queries``,
+    ``error_reads``, ``skipped`` (see conformance/backends/stream_run.py).
     """
 
     status: str
@@ -40,12 +48,13 @@ class ProbeResult:
     tokens: list[str] | None = None
     image_float: np.ndarray | None = None
     elapsed_s: float = 0.0  # time the backend spent on this scene (inside the worker)
+    draw: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.status not in PROBE_STATUSES:
             raise ValueError(f"status = {self.status!r}: must be one of {PROBE_STATUSES}")
-        if self.probe not in PROBES:
-            raise ValueError(f"probe = {self.probe!r}: must be one of {PROBES}")
+        if self.probe not in PROBES and self.probe != STREAM_PROBE:
+            raise ValueError(f"probe = {self.probe!r}: must be one of {(*PROBES, STREAM_PROBE)}")
 
     @property
     def ok(self) -> bool:
@@ -71,18 +80,26 @@ class Backend(Protocol):
     def close(self) -> None: ...
 
 
-PROBE_METHODS = {"feedback": "feedback", "point": "point_probe", "image": "image"}
-"""Probe name -> the Backend method that runs it."""
+PROBE_METHODS = {"feedback": "feedback", "point": "point_probe", "image": "image", STREAM_PROBE: "calls"}
+"""Probe name -> the Backend method that runs it. ``calls`` is optional: a backend without it answers
+"unsupported" to the call-stream probe."""
 
 
-def run_probe(backend: Backend, probe: str, scenes: Sequence[Scene], **opts: Any) -> list[ProbeResult]:
-    """Run one probe on scenes through ``backend``: one ProbeResult per scene, in order.
+def run_probe(backend: Backend, probe: str, scenes: Sequence[Scene] | Sequence[CallStream],
+              **opts: Any) -> list[ProbeResult]:
+    """Run one probe through ``backend``: one ProbeResult per scene (per CallStream for the "calls" probe), in
+    order.
 
-    ``opts`` go to the method: ``size=(W, H)`` for the image probe, the feedback probe's own options.
+    ``opts`` go to the method: ``size=(W, H)`` for the image and calls probes, the feedback probe's own options.
     """
     if probe not in PROBE_METHODS:
-        raise ValueError(f"probe = {probe!r}: must be one of {PROBES}")
-    return getattr(backend, PROBE_METHODS[probe])(list(scenes), **opts)
+        raise ValueError(f"probe = {probe!r}: must be one of {tuple(PROBE_METHODS)}")
+    method = getattr(backend, PROBE_METHODS[probe], None) if probe == STREAM_PROBE else \
+        getattr(backend, PROBE_METHODS[probe])
+    if method is None:
+        return [ProbeResult("unsupported", probe, detail=f"backend {backend.name} has no call-stream probe")
+                for _ in scenes]
+    return method(list(scenes), **opts)
 
 
 class BackendUnavailable(RuntimeError):

@@ -35,6 +35,7 @@ from conformance.backends.probes import (  # noqa: E402
     point_layout,
 )
 from conformance.glcalls import ArrayRef, GLCall, GLenum, OutBuffer, PointLoop  # noqa: E402
+from oracle.calls import CallStream  # noqa: E402
 from oracle.scene import Scene  # noqa: E402
 
 ERROR_NAMES = {0x0500: "GL_INVALID_ENUM", 0x0501: "GL_INVALID_VALUE", 0x0502: "GL_INVALID_OPERATION",
@@ -261,6 +262,10 @@ class GLBackend:
         for mode in (GL.GL_PROJECTION, GL.GL_MODELVIEW):
             GL.glMatrixMode(mode)
             GL.glLoadIdentity()
+        # set, not trusted to glPopAttrib: Mesa 22.3 restores GL_CURRENT_BIT for queries but array draws
+        # without a normal / colour array still take the values set before the pop (docs/mesa-findings.md)
+        GL.glColor4f(1.0, 1.0, 1.0, 1.0)
+        GL.glNormal3f(0.0, 0.0, 1.0)
 
     def _end(self) -> None:
         raw10.glRenderMode(GL.GL_RENDER)
@@ -365,6 +370,12 @@ class GLBackend:
 
     def image(self, scenes: Sequence[Scene], size: tuple[int, int] | None = None) -> list[ProbeResult]:
         return [self._one("image", s, lambda s=s: self._image(s, size)) for s in scenes]
+
+    def calls(self, streams: Sequence[CallStream], size: tuple[int, int] | None = None) -> list[ProbeResult]:
+        """The call-stream probe (conformance/backends/stream_run.py): one result per CallStream."""
+        from conformance.backends.stream_run import run_streams
+
+        return run_streams(self, streams, size)
 
     def close(self) -> None:
         self.fbos.release()

@@ -6,6 +6,10 @@ was, GL's default), the feedback projection and primitive order, front/back sele
 area, flat shading's provoking vertex, and a small rasteriser for the image probe (pixel centres,
 perspective-correct interpolation; edge pixels are not modelled exactly, as the judges look at interior
 pixels only). Pure Python: it also shows that a third-party backend needs no GL at all.
+
+Its calls probe runs the stream on the oracle's state machine (``oracle.glstate.execute``) and answers what
+stream_run.py reads from a GL: each draw's feedback (the draw's own shading, faces by window-space area,
+culling, flat shading; no clipping), the queries' values, the errors where the probe reads them.
 """
 
 from __future__ import annotations
@@ -29,11 +33,15 @@ from conformance.backends.probes import (
     primitives,
     provoking_vertex,
 )
+from conformance.backends.stream_feedback import error_read_points
 from conformance.glcalls import ENUMS, GLenum
+from conformance.vocabulary import STREAM_PROBE
+from oracle.calls import CallStream
 from oracle.geometry import eye_light, window_coordinates
+from oracle.glstate import Draw, Execution, execute, shade_draw
 from oracle.lighting import shade
 from oracle.matrices import matrix
-from oracle.scene import MAX_LIGHTS, WHITE, Light, Material, Materials, Scene, effective_material
+from oracle.scene import MAX_LIGHTS, WHITE, Light, Material, Materials, Scene, Vertices, effective_material
 from oracle.shading import Shading
 
 _LIGHT0 = ENUMS["GL_LIGHT0"]
@@ -200,6 +208,57 @@ class OracleBackend:
         return self._result("image", errors, start, image=np.round(np.clip(img, 0, 1) * 255) / 255,
                             image_float=img, state=state, detail="rows bottom-up; oracle rasteriser")
 
+    def _calls_one(self, stream: CallStream, size: tuple[int, int] | None) -> ProbeResult:
+        start = time.perf_counter()
+        try:
+            ex = execute(stream, max_lights=self.max_lights)
+        except ValueError as exc:  # a modelled call whose arguments do not parse
+            return ProbeResult("error", STREAM_PROBE, detail=str(exc))
+        parts = [_draw_feedback(d, self._draw_shading(d)) for d in ex.draws]
+        rows = [p for p in parts if p is not None]
+        tokens: list[str] = []
+        polygon = []
+        for p in rows:
+            polygon.append(p["polygon"] + len(tokens))
+            tokens += p["tokens"]
+
+        def cat(key: str, width: int, dtype: type = np.float64) -> np.ndarray:
+            got = [p[key] for p in rows]
+            return np.concatenate(got).astype(dtype) if got else np.zeros((0, width) if width else 0, dtype)
+
+        state = _stream_state(stream, ex)
+        r = ProbeResult("ok", STREAM_PROBE, colors=cat("colors", 4), window=cat("window", 3),
+                        vertex_index=cat("vertex_index", 0, np.int64), polygon=np.concatenate(polygon) if polygon
+                        else np.zeros(0, np.int64), draw=cat("draw", 0, np.int64), tokens=tokens,
+                        gl_errors=_stream_errors(stream, ex), state=state,
+                        detail=f"{len(stream.calls)} calls, {len(ex.draws)} draws; oracle state machine")
+        if size is not None:
+            width, height = int(size[0]), int(size[1])
+            img = np.zeros((height, width, 4))
+            for d in ex.draws:
+                s = self._draw_shading(d)
+                if s is not None and d.primitive in POLYGON_PRIMITIVES and d.judged:
+                    v, j = d.scene.vertices, d.judged
+                    judged = Vertices(v.position[:j], v.normal[:j], v.color[:j])
+                    rasterise(replace(d.scene, vertices=judged, primitive=d.primitive), s, width, height, into=img,
+                              cull=d.cull)
+            r.image, r.image_float = np.round(np.clip(img, 0, 1) * 255) / 255, img
+            r.detail += "; image: the oracle rasteriser, polygons only"
+        r.elapsed_s = time.perf_counter() - start
+        return r
+
+    def _draw_shading(self, d: Draw) -> Shading | None:
+        """The draw's shading, None where the oracle cannot light it (the draw is then not judged)."""
+        if not d.judged:
+            return None
+        try:
+            return shade_draw(d, terms=False)
+        except (ValueError, ArithmeticError):
+            return None
+
+    def calls(self, streams: Sequence[CallStream], size: tuple[int, int] | None = None) -> list[ProbeResult]:
+        return [self._calls_one(s, size) for s in streams]
+
     def feedback(self, scenes: Sequence[Scene], **opts: Any) -> list[ProbeResult]:
         return [self._feedback_one(s) for s in scenes]
 
@@ -213,17 +272,75 @@ class OracleBackend:
         pass
 
 
-def rasterise(scene: Scene, s: Shading, width: int, height: int) -> np.ndarray:
-    """(H, W, 4) colour-summed image of the scene's polygons at pixel centres, drawn in order, unclamped sum."""
-    img = np.zeros((height, width, 4))
+def _draw_feedback(d: Draw, s: Shading | None) -> dict[str, Any] | None:
+    """What GL's feedback holds for one draw of a stream: its complete primitives, each vertex's colour from
+    the face GL lights it with, culled polygons left out (the stream's own projection: nothing is clipped)."""
+    if s is None:
+        return None
+    scene = d.scene
+    window = window_coordinates(replace(scene, primitive="points"))
+    rows_idx, rows_col, rows_poly, tokens = [], [], [], []
+    polygons = d.primitive in POLYGON_PRIMITIVES
+    for prim in primitives(d.primitive, d.judged):
+        idx = list(prim)
+        front = front_facing(scene, window[idx, :2]) if polygons else True
+        if polygons and d.cull is not None and (d.cull == "front_and_back" or d.cull == ("front" if front else "back")):
+            continue
+        face = "back" if polygons and scene.lighting and scene.light_model.two_side and not front else "front"
+        colors = s.face(face).primary[idx]
+        if scene.shade_model == "flat":
+            colors = np.repeat(s.face(face).primary[[provoking_vertex(d.primitive, prim)]], len(idx), 0)
+        rows_idx += idx
+        rows_col.append(colors)
+        rows_poly += [len(tokens)] * len(idx)
+        if d.primitive in LINE_PRIMITIVES:
+            tokens.append("line_reset" if not tokens or d.primitive == "lines" else "line")
+        else:
+            tokens.append("point" if d.primitive == "points" else "polygon")
+    index = np.asarray(rows_idx, dtype=np.int64)
+    elements = np.asarray(d.elements, dtype=np.int64) if d.elements else None
+    return {"colors": np.concatenate(rows_col) if rows_col else np.zeros((0, 4)), "window": window[index],
+            "vertex_index": elements[index] if elements is not None else index,
+            "polygon": np.asarray(rows_poly, dtype=np.int64), "draw": np.full(len(index), d.ordinal, np.int64),
+            "tokens": tokens}
+
+
+def _stream_errors(stream: CallStream, ex: Execution) -> list[dict[str, Any]]:
+    """The execution's errors where the calls probe reads them (inside glBegin/glEnd: at its glEnd)."""
+    read_at = error_read_points(stream)
+    out = []
+    for e in ex.errors:
+        at, span = read_at[e.call] if 0 <= e.call < len(read_at) else (e.call, None)
+        entry: dict[str, Any] = {"index": at, "call": str(stream.calls[at]), "error": e.error}
+        if span is not None:
+            entry["span"] = list(span)
+        out.append(entry)
+    return out
+
+
+def _stream_state(stream: CallStream, ex: Execution) -> dict[str, Any]:
+    """The calls probe's ``state``: draws, queries, the stream's glGetError calls (never executed)."""
+    queries = [{"index": q.call, "call": str(stream.calls[q.call]), "value": [float(v) for v in q.value]}
+               for q in ex.queries if q.name != "glGetError"]
+    reads = [q.call for q in ex.queries if q.name == "glGetError"]
+    return {"draws": len(ex.draws), "queries": queries, "error_reads": reads, "skipped": []}
+
+
+def rasterise(scene: Scene, s: Shading, width: int, height: int, into: np.ndarray | None = None,
+              cull: str | None = None) -> np.ndarray:
+    """(H, W, 4) colour-summed image of the scene's polygons at pixel centres, drawn in order, unclamped sum
+    (drawn over ``into`` when given); ``cull``: the face GL_CULL_FACE discards, as in glstate's Draw."""
+    img = np.zeros((height, width, 4)) if into is None else into
     window = window_coordinates(scene)
     clip_w = scene.vertices.position @ (matrix(scene.projection) @ matrix(scene.modelview))[3]
     colors = {"front": _summed(s, "front"), "back": _summed(s, "back")}
     ys, xs = np.mgrid[0:height, 0:width] + 0.5
     for prim in primitives(scene.primitive, len(scene.vertices)):
         idx = list(prim)
-        face = "back" if scene.lighting and scene.light_model.two_side and not front_facing(scene, window[idx, :2]) \
-            else "front"
+        front = front_facing(scene, window[idx, :2])
+        if cull is not None and (cull == "front_and_back" or cull == ("front" if front else "back")):
+            continue
+        face = "back" if scene.lighting and scene.light_model.two_side and not front else "front"
         c = colors[face]
         flat = c[provoking_vertex(scene.primitive, prim)] if scene.shade_model == "flat" else None
         for j in range(1, len(idx) - 1):

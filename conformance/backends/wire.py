@@ -18,7 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from conformance.backends.base import ARRAY_FIELDS, ProbeResult
+from conformance.backends.base import ARRAY_FIELDS, INDEX_FIELDS, ProbeResult
+from oracle.calls import Call, CallStream, stream_to_json
 from oracle.scene import Scene, Vertices
 from oracle.scene_json import scene_from_json, scene_to_json
 
@@ -95,7 +96,7 @@ def read_message(fd: int, deadline: float | None = None) -> tuple[dict[str, Any]
 
 
 # ----------------------------------------------------------------------------------------------------------
-# Scenes and results
+# Scenes, call streams and results
 
 
 def encode_scene(scene: Scene, prefix: str) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -111,6 +112,27 @@ def decode_scene(head: dict[str, Any], arrays: dict[str, np.ndarray], prefix: st
     scene = scene_from_json(head, gl_ranges=False)
     return replace(scene, vertices=Vertices(arrays[f"{prefix}position"], arrays[f"{prefix}normal"],
                                             arrays[f"{prefix}color"]))
+
+
+def encode_stream(stream: CallStream) -> dict[str, Any]:
+    """A call stream's JSON form (oracle/calls.py), client arrays and all."""
+    return stream_to_json(stream)
+
+
+def _stream_arg(a: Any) -> Any:
+    if isinstance(a, list):
+        return tuple(_stream_arg(x) for x in a)
+    if a in ("inf", "-inf", "nan"):  # how stream_to_json writes the floats JSON has no literal for
+        return float(a)
+    return a
+
+
+def decode_stream(data: dict[str, Any]) -> CallStream:
+    """The stream exactly as sent, without stream_from_json's checks: a stream with calls GL must reject, or
+    even malformed ones, reaches the backend as it is, for the backend to reject."""
+    calls = tuple(Call(str(entry[0]), tuple(_stream_arg(a) for a in entry[1:])) for entry in data.get("calls", []))
+    return CallStream(calls, name=str(data.get("name", "")), comment=str(data.get("comment", "")),
+                      meta=dict(data.get("meta") or {}))
 
 
 def _plain(x: Any) -> Any:
@@ -147,5 +169,5 @@ def decode_result(head: dict[str, Any], arrays: dict[str, np.ndarray], prefix: s
     for name in ARRAY_FIELDS:
         a = arrays.get(prefix + name)
         if a is not None:
-            kwargs[name] = a.astype(np.int64 if name in ("vertex_index", "polygon") else np.float64)
+            kwargs[name] = a.astype(np.int64 if name in INDEX_FIELDS else np.float64)
     return ProbeResult(**kwargs)

@@ -34,14 +34,20 @@ from conformance.backends.wire import (
     WireTimeout,
     decode_result,
     decode_scene,
+    decode_stream,
     encode_result,
     encode_scene,
+    encode_stream,
     read_message,
     write_message,
 )
+from conformance.vocabulary import STREAM_PROBE
+from oracle.calls import CallStream
 from oracle.scene import Scene
 
 STDERR_TAIL = 2000
+Item = Scene | CallStream
+"""What one request holds a batch of: scenes for the scene probes, call streams for the calls probe."""
 
 
 class _Failure(Exception):
@@ -175,18 +181,22 @@ class WorkerBackend:
             self._info = head.get("info", {})
         return dict(self._info)
 
-    def _round(self, probe: str, scenes: Sequence[Scene], opts: dict[str, Any]) -> tuple[list[ProbeResult],
-                                                                                           _Failure | None]:
+    def _round(self, probe: str, scenes: Sequence[Item], opts: dict[str, Any]) -> tuple[list[ProbeResult],
+                                                                                          _Failure | None]:
         """Send one batch; the results that came back, and how the worker failed, if it did."""
         self._ensure()
         heads, arrays = [], {}
-        for k, scene in enumerate(scenes):
-            head, arr = encode_scene(scene, f"s{k}.")
+        for k, item in enumerate(scenes):
+            if isinstance(item, CallStream):
+                heads.append(encode_stream(item))
+                continue
+            head, arr = encode_scene(item, f"s{k}.")
             heads.append(head)
             arrays.update(arr)
+        key = "streams" if probe == STREAM_PROBE else "scenes"
         results: list[ProbeResult] = []
         try:
-            write_message(self._out, {"op": "probe", "probe": probe, "opts": opts, "scenes": heads}, arrays)
+            write_message(self._out, {"op": "probe", "probe": probe, "opts": opts, key: heads}, arrays)
             while True:
                 head, arr = read_message(self._in, time.monotonic() + self.timeout_s)
                 kind = head.get("type")
@@ -204,11 +214,11 @@ class WorkerBackend:
             return results, self._died(exc)
         return results, None
 
-    def _fails(self, probe: str, scenes: Sequence[Scene], opts: dict[str, Any]) -> _Failure | None:
+    def _fails(self, probe: str, scenes: Sequence[Item], opts: dict[str, Any]) -> _Failure | None:
         got, failure = self._round(probe, scenes, opts)
         return failure if failure is not None and len(got) == len(scenes) - 1 else None
 
-    def _attribute(self, probe: str, batch: Sequence[Scene], k: int, opts: dict[str, Any],
+    def _attribute(self, probe: str, batch: Sequence[Item], k: int, opts: dict[str, Any],
                    failure: _Failure, offset: int = 0) -> ProbeResult:
         """The verdict for batch[k], the first scene without an answer when the worker failed (``offset``:
         batch[0]'s index among the scenes the caller passed, for the message)."""
@@ -222,11 +232,12 @@ class WorkerBackend:
                 lo = mid
             else:
                 hi = mid
+        what = "stream" if probe == STREAM_PROBE else "scene"
         return ProbeResult(failure.status, probe,
-                           detail=f"{failure.detail} (alone it passes; it fails when scene {offset + lo} ran "
+                           detail=f"{failure.detail} (alone it passes; it fails when {what} {offset + lo} ran "
                                   "before it in the same context)")
 
-    def _run(self, probe: str, scenes: Sequence[Scene], opts: dict[str, Any]) -> list[ProbeResult]:
+    def _run(self, probe: str, scenes: Sequence[Item], opts: dict[str, Any]) -> list[ProbeResult]:
         scenes = list(scenes)
         results: list[ProbeResult] = []
         while len(results) < len(scenes):
@@ -250,6 +261,10 @@ class WorkerBackend:
 
     def image(self, scenes: Sequence[Scene], size: tuple[int, int] | None = None) -> list[ProbeResult]:
         return self._run("image", scenes, {"size": list(size) if size else None})
+
+    def calls(self, streams: Sequence[CallStream], size: tuple[int, int] | None = None) -> list[ProbeResult]:
+        """The call-stream probe; a worker whose backend has no ``calls`` answers "unsupported"."""
+        return self._run(STREAM_PROBE, streams, {"size": list(size) if size else None})
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -290,13 +305,14 @@ def _serve(backend: Any, fd_in: int, fd_out: int) -> None:
         opts = head.get("opts") or {}
         if opts.get("size") is not None:
             opts["size"] = tuple(opts["size"])
-        for k, scene_head in enumerate(head.get("scenes", [])):
+        streams = probe == STREAM_PROBE
+        for k, item_head in enumerate(head.get("streams" if streams else "scenes", [])):
             try:
-                scene = decode_scene(scene_head, arrays, f"s{k}.")
+                item = decode_stream(item_head) if streams else decode_scene(item_head, arrays, f"s{k}.")
                 if probe not in PROBE_METHODS:
                     result = ProbeResult("unsupported", "feedback", detail=f"unknown probe {probe!r}")
                 else:
-                    result = run_probe(backend, probe, [scene], **opts)[0]
+                    result = run_probe(backend, probe, [item], **opts)[0]
             except Exception as exc:  # the backend's own failure is a verdict on this scene
                 result = ProbeResult("error", probe, detail=f"{type(exc).__name__}: {exc}")
             rh, ra = encode_result(result)

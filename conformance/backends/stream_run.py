@@ -1,0 +1,527 @@
+"""The calls probe on a real GL context (worker side): execute a CallStream call by call through PyOpenGL.
+
+``run_streams(backend, streams, size)`` runs each stream from GL's initial state (GLBackend._begin/_end, the
+texture matrix reset too, the viewport at INITIAL_VIEWPORT) and cleans up after it: an unterminated
+glBegin or glNewList is ended, the matrix and attribute stacks go back to their depth, the display lists the
+stream made are deleted, so the next stream starts clean.
+
+Pass 1, feedback (GL_4D_COLOR_TEXTURE): a ``glPassThrough`` before every draw command outside glBegin/glEnd
+(compiled into a display list when one is being compiled), and a texture coordinate naming each vertex
+(stream_feedback.tag: ``glTexCoord4f`` before each glVertex, a texture coordinate array around each array
+draw). glGetError is read after every call outside glBegin/glEnd; errors raised inside one are read after
+its glEnd and recorded there with their span. The stream's own glGetError calls are not executed (errors
+are already read), only noted. Queries are executed where they stand. Pass 2, when a size is given: the
+stream again, unmarked, into a GL_RGBA8 and a GL_RGBA32F framebuffer object cleared to transparent black.
+
+Calls litmus does not model are executed when every parameter of the GL function is a number or an enum
+and every argument is one; otherwise (pointers, arrays, a function PyOpenGL lacks, one that would break the
+probe itself) they are recorded in ``state["skipped"]``. An array draw that would read an enabled client
+array litmus did not fill, or beyond its end, is skipped the same way (GL leaves that undefined; it may
+crash).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import time
+from collections.abc import Iterator, Sequence
+from typing import Any
+
+import numpy as np
+import OpenGL.raw.GL._errors as _pyopengl_errors
+from OpenGL import GL
+from OpenGL import error as gl_error
+from OpenGL.raw.GL.VERSION import GL_1_0, GL_1_1, GL_1_2, GL_1_3, GL_1_4, GL_1_5, GL_2_0, GL_2_1
+
+from conformance.backends.base import ProbeResult
+from conformance.backends.stream_feedback import (
+    VERTEX_CALLS,
+    feedback_floats,
+    parse_stream_feedback,
+    tag,
+    tag_rows,
+)
+from conformance.vocabulary import STREAM_PROBE
+from oracle.calls import SIGNATURES, Call, CallStream, enum_value
+from oracle.scene import Scene
+
+INITIAL_VIEWPORT = Scene().viewport  # the "window" a stream starts in, as the oracle's state machine assumes
+OVERFLOW_RETRY = 8  # one retry with a buffer this many times larger
+QUERY_FLOATS = 32
+_SENTINEL = np.uint32(0x7FA5A5A5)  # a signalling NaN no GL query writes: the slots a query left alone
+_RAW = (GL_1_0, GL_1_1, GL_1_2, GL_1_3, GL_1_4, GL_1_5, GL_2_0, GL_2_1)
+_SCALARS = {ctypes.c_int, ctypes.c_uint, ctypes.c_float, ctypes.c_double, ctypes.c_short, ctypes.c_ushort,
+            ctypes.c_byte, ctypes.c_ubyte, ctypes.c_long, ctypes.c_ulong, ctypes.c_longlong, ctypes.c_ulonglong,
+            ctypes.c_char, ctypes.c_bool}
+PROBE_OWNED = {
+    "glRenderMode": "the probe's own feedback mode", "glFeedbackBuffer": "the probe's own feedback buffer",
+    "glSelectBuffer": "the probe's own render mode", "glPassThrough": "the probe's draw markers",
+    "glBindFramebuffer": "the probe's framebuffer", "glBindFramebufferEXT": "the probe's framebuffer",
+    "glDrawBuffer": "the probe's framebuffer", "glDrawBuffers": "the probe's framebuffer",
+    "glReadBuffer": "the probe's framebuffer", "glBindBuffer": "client arrays only (no buffer objects)",
+    "glBindBufferARB": "client arrays only (no buffer objects)",
+}
+"""Unmodelled calls never executed, and why: they would change what the probe itself relies on."""
+ARRAY_DTYPES = {"GL_BYTE": np.int8, "GL_UNSIGNED_BYTE": np.uint8, "GL_SHORT": np.int16,
+                "GL_UNSIGNED_SHORT": np.uint16, "GL_INT": np.int32, "GL_UNSIGNED_INT": np.uint32,
+                "GL_FLOAT": np.float32, "GL_DOUBLE": np.float64}
+INDEX_DTYPES = {"GL_UNSIGNED_BYTE": np.uint8, "GL_UNSIGNED_SHORT": np.uint16, "GL_UNSIGNED_INT": np.uint32}
+CLIENT_ARRAYS = (
+    (GL.GL_VERTEX_ARRAY, GL.GL_VERTEX_ARRAY_POINTER), (GL.GL_NORMAL_ARRAY, GL.GL_NORMAL_ARRAY_POINTER),
+    (GL.GL_COLOR_ARRAY, GL.GL_COLOR_ARRAY_POINTER), (GL.GL_TEXTURE_COORD_ARRAY, GL.GL_TEXTURE_COORD_ARRAY_POINTER),
+    (GL.GL_SECONDARY_COLOR_ARRAY, GL.GL_SECONDARY_COLOR_ARRAY_POINTER),
+    (GL.GL_FOG_COORD_ARRAY, GL.GL_FOG_COORD_ARRAY_POINTER), (GL.GL_EDGE_FLAG_ARRAY, GL.GL_EDGE_FLAG_ARRAY_POINTER),
+    (GL.GL_INDEX_ARRAY, GL.GL_INDEX_ARRAY_POINTER),
+)
+"""The fixed-function client arrays a draw reads when enabled, and the query of each one's pointer."""
+ERROR_NAMES = {0x0500: "GL_INVALID_ENUM", 0x0501: "GL_INVALID_VALUE", 0x0502: "GL_INVALID_OPERATION",
+               0x0503: "GL_STACK_OVERFLOW", 0x0504: "GL_STACK_UNDERFLOW", 0x0505: "GL_OUT_OF_MEMORY",
+               0x0506: "GL_INVALID_FRAMEBUFFER_OPERATION", 0x0507: "GL_CONTEXT_LOST"}
+_QUERIES = ("glGetLightfv", "glGetMaterialfv", "glGetFloatv")
+_COMPILE_MODES = (GL.GL_COMPILE, GL.GL_COMPILE_AND_EXECUTE)
+
+
+def raw_function(name: str) -> Any:
+    """The ctypes entry point of a GL function (no PyOpenGL wrapper), or None."""
+    for module in _RAW:
+        f = getattr(module, name, None)
+        if f is not None:
+            return f
+    f = getattr(GL, name, None)
+    while f is not None and not hasattr(f, "argtypes"):
+        f = getattr(f, "wrappedOperation", None)
+    return f
+
+
+@contextlib.contextmanager
+def unchecked() -> Iterator[None]:
+    """PyOpenGL's own glGetError after every call off: the executor reads errors itself, and a glGetError
+    between glBegin and glEnd would itself raise GL_INVALID_OPERATION. (PyOpenGL decides on error checking
+    when it is first imported, which the context's module does before glrun can turn it off.)"""
+    checker = getattr(_pyopengl_errors, "_error_checker", None)
+    if not checker:
+        yield
+        return
+    saved = checker._currentChecker
+    checker._currentChecker = checker.nullGetError
+    try:
+        yield
+    finally:
+        checker._currentChecker = saved
+
+
+def read_errors() -> list[str]:
+    out = []
+    for _ in range(16):  # an implementation may keep one flag per error kind
+        err = int(GL_1_0.glGetError())
+        if err == GL.GL_NO_ERROR:
+            break
+        out.append(ERROR_NAMES.get(err, hex(err)))
+    return out
+
+
+def _integer(pname: int) -> int:
+    value = ctypes.c_int(0)
+    GL_1_0.glGetIntegerv(pname, ctypes.byref(value))
+    return int(value.value)
+
+
+def _enum(a: Any) -> int:
+    v = enum_value(a)
+    if v is not None:
+        return v
+    return int(a) if isinstance(a, int | float) else -1
+
+
+def _is_plain(a: Any) -> bool:
+    return isinstance(a, bool | int | float) or (isinstance(a, str) and enum_value(a) is not None)
+
+
+def _vector_dtype(name: str) -> type:
+    if name.endswith("iv"):
+        return np.int32
+    if name.endswith("dv") or name in ("glLoadMatrixd", "glMultMatrixd"):
+        return np.float64
+    return np.float32
+
+
+class _Injected:
+    """One of litmus's own calls, written out only when it raised an error."""
+
+    def __init__(self, name: str, args: tuple[Any, ...]):
+        self.name, self.args = name, args
+
+    def __str__(self) -> str:
+        return f"{self.name}({', '.join(str(getattr(a, 'value', a)) for a in self.args)})"
+
+
+class StreamExecutor:
+    """Executes one CallStream on the current context, once; ``feedback`` adds the markers of pass 1.
+
+    Subclasses change how single calls execute (faulty.py's deliberately wrong backends) by overriding
+    ``execute(k, call)``; ``in_begin``, ``compiling`` and ``stream`` say where the stream is.
+    """
+
+    def __init__(self, stream: CallStream, feedback: bool = True):
+        self.stream = stream
+        self.feedback = feedback
+        self.keep: list[Any] = []  # arrays GL holds pointers to, alive until the stream is done
+        self.elements: dict[int, int] = {}  # address of an array litmus filled -> its element count
+        self.errors: list[dict[str, Any]] = []
+        self.queries: list[dict[str, Any]] = []
+        self.skipped: list[dict[str, Any]] = []
+        self.error_reads: list[int] = []
+        self.lists: set[int] = set()  # display list names the stream made
+        self.in_begin = False  # between a glBegin and its glEnd (what the stream says, whatever GL accepted)
+        self.begin_index = -1
+        self.ordinal = 0  # the next vertex's ordinal inside the current glBegin/glEnd
+        self.compiling: int | None = None  # GL_COMPILE or GL_COMPILE_AND_EXECUTE while a list is compiled
+        self.k = -1
+        self._tags = np.zeros((0, 4), dtype=np.float32)
+        self._query = np.zeros(QUERY_FLOATS, dtype=np.uint32)
+        self._base_depths = (_integer(GL.GL_ATTRIB_STACK_DEPTH), _integer(GL.GL_CLIENT_ATTRIB_STACK_DEPTH))
+
+    # -- recording --------------------------------------------------------------------------------------
+
+    def _record_errors(self, k: int, what: object, injected: bool = False,
+                       span: tuple[int, int] | None = None) -> None:
+        for err in read_errors():
+            entry: dict[str, Any] = {"index": k, "call": str(what), "error": err}
+            if span is not None:
+                entry["span"] = list(span)
+            if injected:
+                entry["injected"] = True
+            self.errors.append(entry)
+
+    def skip(self, k: int, c: Call, reason: str) -> None:
+        self.skipped.append({"index": k, "call": str(c), "reason": reason})
+
+    def inject(self, name: str, *args: Any) -> None:
+        """One call of litmus's own, its errors (outside glBegin/glEnd) recorded as injected."""
+        raw_function(name)(*args)
+        if not self.in_begin:
+            self._record_errors(self.k, _Injected(name, args), injected=True)
+
+    # -- the stream -------------------------------------------------------------------------------------
+
+    def run(self) -> None:
+        for k, c in enumerate(self.stream.calls):
+            self.k = k
+            was_inside = self.in_begin
+            try:
+                self.execute(k, c)
+            except (TypeError, ValueError, OverflowError, ctypes.ArgumentError, gl_error.Error) as exc:
+                self.skip(k, c, f"not executed: its arguments cannot be passed to GL ({type(exc).__name__}: {exc})")
+            if c.name == "glEnd" and was_inside:
+                self._record_errors(k, c, span=(self.begin_index, k))
+            elif not self.in_begin:
+                self._record_errors(k, c)
+
+    def finish(self) -> None:
+        """End what the stream left open (its errors recorded at its last call), back to the base stacks."""
+        last = len(self.stream.calls) - 1
+        if self.in_begin:
+            GL_1_0.glEnd()
+            self.in_begin = False
+            self._record_errors(last, self.stream.calls[last], span=(self.begin_index, last))
+        if _integer(GL.GL_LIST_INDEX) != 0:
+            GL_1_0.glEndList()
+            self._record_errors(last, "glEndList()", injected=True)
+        for mode, depth in ((GL.GL_MODELVIEW, GL.GL_MODELVIEW_STACK_DEPTH),
+                            (GL.GL_PROJECTION, GL.GL_PROJECTION_STACK_DEPTH),
+                            (GL.GL_TEXTURE, GL.GL_TEXTURE_STACK_DEPTH)):
+            GL_1_0.glMatrixMode(mode)
+            for _ in range(_integer(depth) - 1):
+                GL_1_0.glPopMatrix()
+        for _ in range(_integer(GL.GL_ATTRIB_STACK_DEPTH) - self._base_depths[0]):
+            GL_1_0.glPopAttrib()
+        for _ in range(_integer(GL.GL_CLIENT_ATTRIB_STACK_DEPTH) - self._base_depths[1]):
+            GL_1_1.glPopClientAttrib()
+        read_errors()
+
+    def delete_lists(self) -> None:
+        for name in sorted(self.lists):
+            GL_1_0.glDeleteLists(name, 1)
+        read_errors()
+
+    def execute(self, k: int, c: Call) -> None:
+        """Execute call k (marked in pass 1), or record why it is not executed."""
+        name = c.name
+        if name == "glGetError":
+            self.error_reads.append(k)
+            return
+        sig = SIGNATURES.get(name)
+        if sig is None:
+            self._unmodelled(k, c)
+            return
+        if len(c.args) != len(sig):
+            self.skip(k, c, f"takes {len(sig)} arguments, not {len(c.args)}")
+            return
+        if name == "glBegin":
+            if not self.in_begin:
+                if self.feedback:
+                    self.inject("glPassThrough", float(k))
+                self.in_begin, self.begin_index, self.ordinal = True, k, 0
+            GL_1_0.glBegin(_enum(c.args[0]))
+        elif name == "glEnd":
+            GL_1_0.glEnd()
+            self.in_begin = False
+        elif name in VERTEX_CALLS:
+            if self.feedback and self.in_begin:
+                GL_1_0.glTexCoord4f(*tag(self.ordinal))
+                self.ordinal += 1
+            self._call(c, sig)
+        elif name in ("glDrawArrays", "glDrawElements"):
+            self._draw(k, c)
+        elif name in ("glVertexPointer", "glNormalPointer", "glColorPointer"):
+            self._pointer(c)
+        elif name in _QUERIES:
+            self._query_call(k, c)
+        elif name == "glNewList":
+            self._call(c, sig)
+            if not self.in_begin and self.compiling is None and int(c.args[0]) > 0 and \
+                    _enum(c.args[1]) in _COMPILE_MODES:
+                self.compiling = _enum(c.args[1])
+                self.lists.add(int(c.args[0]))
+        elif name == "glEndList":
+            self._call(c, sig)
+            if not self.in_begin:
+                self.compiling = None
+        else:
+            self._call(c, sig)
+
+    def _convert(self, name: str, kind: str, a: Any) -> Any:
+        if kind == "enum":
+            return _enum(a)
+        if kind == "intenum":
+            return _enum(a) if isinstance(a, str) else int(a) if isinstance(a, bool) else a
+        if kind == "int":
+            return int(a)
+        if kind == "float":
+            return float(a)
+        if kind.startswith("floats"):
+            v = np.zeros(16, dtype=_vector_dtype(name))  # GL reads as many as the parameter has: never past
+            flat = np.asarray(a, dtype=np.float64).reshape(-1)[:16]
+            v[:len(flat)] = flat
+            return v.ctypes.data_as(ctypes.c_void_p)
+        raise AssertionError(kind)
+
+    def _call(self, c: Call, sig: tuple[str, ...]) -> None:
+        raw_function(c.name)(*(self._convert(c.name, kind, a) for kind, a in zip(sig, c.args, strict=True)))
+
+    def _pointer(self, c: Call) -> None:
+        *head, rows = c.args
+        type_arg = head[-2]
+        dtype = ARRAY_DTYPES.get(type_arg if isinstance(type_arg, str) else "", np.float32)
+        try:
+            data = np.asarray(rows, dtype=np.float64)
+        except ValueError:
+            self.skip(self.k, c, "its rows are not all of one length")
+            return
+        data = data.reshape(len(rows), -1) if len(rows) else np.zeros((0, 1))
+        stride = int(head[-1])
+        width = data.shape[1]
+        item = np.dtype(dtype).itemsize
+        if stride > 0 and stride % item == 0 and stride // item > width:  # each row is one element, stride apart
+            data = np.c_[data, np.zeros((len(data), stride // item - width))]
+        data = np.ascontiguousarray(data.astype(dtype))
+        self.keep.append(data)
+        self.elements[data.ctypes.data] = len(data)
+        args = [_enum(a) if j == len(head) - 2 else int(a) for j, a in enumerate(head)]
+        raw_function(c.name)(*args, ctypes.c_void_p(data.ctypes.data))
+
+    def _indices(self, c: Call) -> np.ndarray:
+        _, count, type_arg, indices = c.args
+        dtype = INDEX_DTYPES.get(type_arg if isinstance(type_arg, str) else "", np.uint32)
+        data = np.zeros(max(int(count), len(indices), 1), dtype=dtype)  # GL reads count: never past the end
+        data[:len(indices)] = np.asarray(indices, dtype=np.int64).astype(dtype)
+        self.keep.append(data)
+        return data
+
+    def _unsafe(self, needed: int) -> str | None:
+        """Why an array draw reading elements 0..needed-1 must not run, or None."""
+        for array, pointer in CLIENT_ARRAYS:
+            if array == GL.GL_TEXTURE_COORD_ARRAY and self.feedback:
+                continue  # replaced by the markers during the draw
+            if not GL_1_0.glIsEnabled(array):
+                continue
+            address = ctypes.c_void_p()
+            GL_1_1.glGetPointerv(pointer, ctypes.byref(address))
+            have = self.elements.get(address.value or 0)
+            if have is None:
+                return f"an enabled client array (0x{array:04X}) holds no data litmus was given"
+            if needed > have:
+                return f"the draw reads element {needed - 1} of a client array of {have}"
+        return None
+
+    def _draw(self, k: int, c: Call) -> None:
+        if c.name == "glDrawArrays":
+            mode, first, count = _enum(c.args[0]), int(c.args[1]), int(c.args[2])
+            needed = first + count if count > 0 and first >= 0 else 0
+
+            def draw() -> None:
+                GL_1_1.glDrawArrays(mode, first, count)
+        else:
+            mode, count, index_type = _enum(c.args[0]), int(c.args[1]), _enum(c.args[2])
+            data = self._indices(c)
+            needed = int(data[:count].max()) + 1 if count > 0 else 0
+
+            def draw() -> None:
+                GL_1_1.glDrawElements(mode, count, index_type, ctypes.c_void_p(data.ctypes.data))
+        marked = self.feedback and not self.in_begin
+        if marked:
+            self.inject("glPassThrough", float(k))
+        why = None if self.in_begin else self._unsafe(needed)
+        if why is not None:
+            self.skip(k, c, why)
+            return
+        if not marked:
+            draw()
+            return
+        if len(self._tags) < needed:
+            self._tags = tag_rows(max(needed, 2 * len(self._tags)))
+            self.keep.append(self._tags)
+        self.inject("glPushClientAttrib", GL.GL_CLIENT_VERTEX_ARRAY_BIT)
+        self.inject("glClientActiveTexture", GL.GL_TEXTURE0)
+        self.inject("glEnableClientState", GL.GL_TEXTURE_COORD_ARRAY)
+        self.inject("glTexCoordPointer", 4, GL.GL_FLOAT, 0, ctypes.c_void_p(self._tags.ctypes.data))
+        draw()
+        self._record_errors(k, c)  # the draw's own errors, before the restore's
+        self.inject("glPopClientAttrib")
+
+    def _query_call(self, k: int, c: Call) -> None:
+        buf = self._query
+        buf[:] = _SENTINEL
+        args = [_enum(a) for a in c.args]
+        raw_function(c.name)(*args, buf.ctypes.data_as(ctypes.c_void_p))
+        written = np.flatnonzero(buf == _SENTINEL)
+        n = int(written[0]) if len(written) else len(buf)
+        self.queries.append({"index": k, "call": str(c), "value": [float(x) for x in buf[:n].view(np.float32)]})
+
+    def _unmodelled(self, k: int, c: Call) -> None:
+        if c.name in PROBE_OWNED:
+            self.skip(k, c, f"not executed: it would change {PROBE_OWNED[c.name]}")
+            return
+        f = raw_function(c.name)
+        if f is None:
+            self.skip(k, c, "not executed: not a GL function PyOpenGL knows")
+            return
+        if not f:  # PyOpenGL knows it, this context does not provide it
+            self.skip(k, c, "not executed: this context has no such entry point")
+            return
+        types = list(getattr(f, "argtypes", None) or [])
+        if len(types) != len(c.args):
+            self.skip(k, c, f"not executed: {c.name} takes {len(types)} arguments, not {len(c.args)}")
+            return
+        if not all(_is_plain(a) for a in c.args) or not all(t in _SCALARS for t in types):
+            self.skip(k, c, "not executed: it takes a pointer or an array")
+            return
+        if c.name in ("glPopAttrib", "glPopClientAttrib") and not self.in_begin and self.compiling is None:
+            which = 0 if c.name == "glPopAttrib" else 1
+            depth = _integer(GL.GL_ATTRIB_STACK_DEPTH if which == 0 else GL.GL_CLIENT_ATTRIB_STACK_DEPTH)
+            if depth <= self._base_depths[which]:
+                self.skip(k, c, "not executed: it would pop litmus's own entry of the attribute stack")
+                return
+        result = f(*(_enum(a) if isinstance(a, str) else a for a in c.args))
+        if c.name == "glGenLists" and isinstance(result, int) and result > 0:
+            self.lists.update(range(result, result + int(c.args[0])))
+
+
+def _prepare(backend: Any, viewport: tuple[int, int, int, int]) -> None:
+    backend._begin()
+    GL_1_0.glMatrixMode(GL.GL_TEXTURE)
+    GL_1_0.glLoadIdentity()
+    GL_1_0.glMatrixMode(GL.GL_MODELVIEW)
+    GL_1_0.glViewport(*viewport)
+    read_errors()
+
+
+def _feedback_pass(backend: Any, stream: CallStream, executor: type[StreamExecutor],
+                   floats: int) -> tuple[StreamExecutor, np.ndarray | None]:
+    """Pass 1 into a buffer of ``floats``: the executor, and the buffer as GL filled it (None on overflow)."""
+    buf = np.zeros(floats, dtype=np.float32)
+    _prepare(backend, INITIAL_VIEWPORT)
+    ex = executor(stream, feedback=True)
+    try:
+        GL_1_0.glFeedbackBuffer(floats, GL.GL_4D_COLOR_TEXTURE, buf.ctypes.data_as(ctypes.c_void_p))
+        GL_1_0.glRenderMode(GL.GL_FEEDBACK)
+        read_errors()
+        ex.run()
+        ex.finish()
+        count = int(GL_1_0.glRenderMode(GL.GL_RENDER))
+        ex.delete_lists()
+    finally:
+        backend._end()
+    return ex, (buf[:count] if count >= 0 else None)
+
+
+def _image_pass(backend: Any, stream: CallStream, executor: type[StreamExecutor], fmt: int,
+                size: tuple[int, int]) -> np.ndarray | None:
+    """Pass 2 into a framebuffer object of ``fmt``: (H, W, 4) as read back, bottom-up; None without one."""
+    width, height = size
+    _prepare(backend, INITIAL_VIEWPORT)
+    try:
+        if not backend.fbos.bind(fmt, width, height):
+            return None
+        GL_1_0.glClearColor(0.0, 0.0, 0.0, 0.0)
+        GL_1_0.glClear(GL.GL_COLOR_BUFFER_BIT)
+        ex = executor(stream, feedback=False)
+        ex.run()
+        ex.finish()
+        ex.delete_lists()
+        dtype, gl_type = (np.uint8, GL.GL_UNSIGNED_BYTE) if fmt == GL.GL_RGBA8 else (np.float32, GL.GL_FLOAT)
+        out = np.empty((height, width, 4), dtype=dtype)
+        GL_1_0.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
+        GL_1_0.glReadPixels(0, 0, width, height, GL.GL_RGBA, gl_type, out.ctypes.data_as(ctypes.c_void_p))
+        read_errors()
+        return out
+    finally:
+        backend._end()
+
+
+def run_stream(backend: Any, stream: CallStream, size: tuple[int, int] | None = None,
+               executor: type[StreamExecutor] = StreamExecutor) -> ProbeResult:
+    """The calls probe for one stream on ``backend`` (a GLBackend: its _begin/_end and framebuffers)."""
+    start = time.perf_counter()
+    with unchecked():
+        floats = feedback_floats(stream)
+        ex, buf = _feedback_pass(backend, stream, executor, floats)
+        if buf is None:
+            floats *= OVERFLOW_RETRY
+            ex, buf = _feedback_pass(backend, stream, executor, floats)
+        state: dict[str, Any] = {"queries": ex.queries, "error_reads": ex.error_reads, "skipped": ex.skipped}
+        if buf is None:
+            result = ProbeResult("error", STREAM_PROBE, gl_errors=ex.errors, state=state,
+                                 detail=f"the feedback buffer overflowed at {floats} floats")
+            result.elapsed_s = time.perf_counter() - start
+            return result
+        fb = parse_stream_feedback(buf)
+        state["draws"] = fb.draws
+        state["draw_calls"] = [int(m) for m in fb.markers]
+        detail = f"{len(stream.calls)} calls, {fb.draws} draws, {len(fb.window)} feedback vertices " \
+                 f"({len(buf)} of {floats} floats)"
+        result = ProbeResult("error" if fb.problems else "ok", STREAM_PROBE, colors=fb.colors, window=fb.window,
+                             vertex_index=fb.vertex_index, polygon=fb.polygon, draw=fb.draw, tokens=fb.tokens,
+                             gl_errors=ex.errors, state=state, detail="; ".join([detail, *fb.problems]))
+        if size is not None:
+            size = (int(size[0]), int(size[1]))
+            img8 = _image_pass(backend, stream, executor, GL.GL_RGBA8, size)
+            if img8 is None:
+                result.detail += f"; no complete GL_RGBA8 framebuffer of {size[0]}x{size[1]}: no image"
+            else:
+                result.image = img8.astype(np.float64) / 255.0
+                img32 = _image_pass(backend, stream, executor, GL.GL_RGBA32F, size)
+                if img32 is None:
+                    result.detail += "; no GL_RGBA32F framebuffer: image_float left out"
+                else:
+                    result.image_float = img32.astype(np.float64)
+                result.detail += "; image rows bottom-up (image[y, x] is window pixel (x, y))"
+    result.elapsed_s = time.perf_counter() - start
+    return result
+
+
+def run_streams(backend: Any, streams: Sequence[CallStream], size: tuple[int, int] | None = None,
+                executor: type[StreamExecutor] = StreamExecutor) -> list[ProbeResult]:
+    """The calls probe: one ProbeResult per stream, each run from GL's initial state."""
+    return [run_stream(backend, s, size, executor) for s in streams]
