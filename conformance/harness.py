@@ -30,7 +30,9 @@ from conformance.judge import (
     verdict_of_probe_status,
 )
 from conformance.known import recognise
-from conformance.vocabulary import VERTEX_PROBES, Status
+from conformance.stream_judge import StreamJudgement, judge_stream
+from conformance.vocabulary import STREAM_PROBE, VERTEX_PROBES, Status
+from oracle.calls import CallStream, stream_to_json, to_c
 from oracle.scene import Scene
 from oracle.scene_json import scene_to_json
 
@@ -260,6 +262,43 @@ class Check:
             self._raise(scene, [judgement])
         return result
 
+    def check_stream(self, stream: CallStream, *, image: bool = True) -> StreamJudgement:
+        """Run a call stream on the backend (the "calls" probe), judge every draw, query and GL error against
+        the oracle's state machine, and the pixels when ``image``; record; raise AssertionError on failure."""
+        __tracebackhide__ = True
+        from oracle.glstate import execute
+
+        execution = execute(stream)
+        size = stream_image_size(execution) if image and "image" in self.session.probes else None
+        result = self.session.run_probe(STREAM_PROBE, stream, size=size)
+
+        def second_look(draw: Any, sub: Any, judgement: Judgement, shading: Any) -> Judgement:
+            return recognise(draw.scene, sub, judgement, self.session.expectations, feature=self.feature,
+                             test=self.test, shading=shading)
+
+        judgement = judge_stream(stream, execution, result, second_look)
+        if judgement.status == Status.KNOWN:
+            self._count_known(judgement)
+        _target(judgement)
+        self._record_stream(stream, judgement, result)
+        if judgement.status >= Status.FAIL:
+            self.failed = True
+            raise AssertionError(stream_failure_message(self.feature, self.session.backend_name, stream, judgement))
+        return judgement
+
+    def _record_stream(self, stream: CallStream, judgement: StreamJudgement, result: Any) -> None:
+        record: dict[str, Any] = {"type": "case", "feature": self.feature, "test": self.test,
+                                  "backend": self.session.backend_name, **judgement.as_dict()}
+        if self.failed and not _final_example():
+            record["shrinking"] = True
+        if judgement.status != Status.PASS:
+            record["stream"] = stream_to_json(stream)
+            record["gl_errors"] = getattr(result, "gl_errors", [])
+            px = judgement.pixels
+            if px is not None and px.status >= Status.FAIL and px.expected_image is not None:
+                record["images"] = self.session.save_images(px, result.image)
+        self.session.recorder.write(record)
+
     def replay(self, deviation: Deviation) -> None:
         """Run a known deviation's minimal scene through the probes that see it: known (or ambiguous) is as
         expected; a pass against GL 2.1 on every probe means the backend no longer has it (*fixed*, a failure
@@ -378,6 +417,32 @@ def failure_message(feature: str, backend: str, scene: Scene, judgements: Sequen
             lines.append(f"  {' ' * len(str(m.vertex))}         observed {_fmt(m.observed)}")
             lines.append(f"  {' ' * len(str(m.vertex))}        tolerance {_fmt(m.tolerance)}")
     lines.append("scene: " + json.dumps(scene_to_json(scene)))
+    return "\n".join(lines)
+
+
+def stream_image_size(execution: Any) -> tuple[int, int] | None:
+    """The framebuffer a stream's pixels are read from: the extent of the viewports its draws use."""
+    ports = [d.scene.viewport for d in execution.draws]
+    if not ports:
+        return None
+    width = max(int(x) + int(w) for x, _, w, _ in ports)
+    height = max(int(y) + int(h) for _, y, _, h in ports)
+    return (width, height) if 0 < width <= 1024 and 0 < height <= 1024 else None
+
+
+def stream_failure_message(feature: str, backend: str, stream: CallStream, j: StreamJudgement) -> str:
+    """The verdict, what went wrong (draws, queries, errors, pixels) and the stream as C."""
+    lines = [f"feature {feature!r}, probe {j.probe!r}, backend {backend!r}: {j.status.label}", f"  {j.detail}"]
+    for d in j.draws:
+        if d["status"] in ("fail", "gl-error", "crash", "timeout"):
+            lines.append(f"  draw {d['draw']} (call {d['call']}, {d['primitive']}): {d['status']}, {d['failed']} of "
+                         f"{d['observed']} vertices, worst |error| / tolerance {d['worst_ratio']:.4g}")
+            for m in d["mismatches"][:3]:
+                if not m["reason"]:
+                    lines.append(f"    vertex {m['vertex']} ({m['face']}): expected {_fmt(m['expected'])}, observed "
+                                 f"{_fmt(m['observed'])}, tolerance {_fmt(m['tolerance'])}")
+    lines += [f"  {p}" for p in j.problems[:10]]
+    lines.append(to_c(stream))
     return "\n".join(lines)
 
 

@@ -248,12 +248,14 @@ class PixelJudgement(Judgement):
         return out
 
 
-def expected_image(scene: Scene, width: int, height: int, shading: Shading | None = None):
-    """(expected (H, W, 4), per-pixel limit L (H, W, 4), judged mask (H, W)) for an 8-bit framebuffer."""
+def expected_image(scene: Scene, width: int, height: int, shading: Shading | None = None, cull: str | None = None):
+    """(expected (H, W, 4), per-pixel limit L (H, W, 4), judged mask (H, W)) for an 8-bit framebuffer.
+
+    ``cull``: the face GL_CULL_FACE discards, if it is on (culled triangles own no pixel)."""
     from oracle.raster import predict_pixels, provoking_vertex, screen_gradient, triangles
 
     shading = shading or oracle_shading(scene)
-    pred = predict_pixels(scene, width, height)
+    pred = predict_pixels(scene, width, height, cull=cull)
     tris = triangles(scene.primitive, len(scene.vertices))
     two_side = scene.light_model.two_side
     colors, tols = {}, {}

@@ -53,13 +53,17 @@ class PixelPrediction:
     mask: np.ndarray  # (H, W) bool: the judged pixels
     back_facing: np.ndarray  # (T,) bool per triangle
     window: np.ndarray  # (N, 2) window x, y of every vertex at the probed size
+    touched: np.ndarray | None = None  # (H, W) int: how many drawn triangles may touch each pixel
 
 
 def clip_coordinates(scene: Scene) -> np.ndarray:
     return scene.vertices.position @ (matrix(scene.projection) @ matrix(scene.modelview)).T
 
 
-def predict_pixels(scene: Scene, width: int, height: int, margin: float = 1.0) -> PixelPrediction:
+def predict_pixels(scene: Scene, width: int, height: int, margin: float = 1.0,
+                   cull: str | None = None) -> PixelPrediction:
+    """``cull``: the face GL_CULL_FACE discards ("front", "back", "front_and_back"), or None: culled triangles
+    neither own nor touch a pixel (GL 2.1 3.5.1)."""
     clip = clip_coordinates(scene)
     x0, y0, vw, vh = scene.viewport
     sx, sy = width / vw, height / vh  # the probe may render at another size than the viewport
@@ -76,6 +80,8 @@ def predict_pixels(scene: Scene, width: int, height: int, margin: float = 1.0) -
         area2 = (pb[0] - pa[0]) * (pc[1] - pa[1]) - (pc[0] - pa[0]) * (pb[1] - pa[1])
         front = (area2 > 0) == (scene.front_face == "ccw")
         back[t] = not front
+        if cull == "front_and_back" or cull == ("back" if back[t] else "front"):
+            continue
         if abs(area2) < 1e-9 or not np.all(clip[[a, b, c], 3] > 0):
             continue
         lam = []
@@ -97,7 +103,8 @@ def predict_pixels(scene: Scene, width: int, height: int, margin: float = 1.0) -
         weights[inside] = persp[inside]
     mask = (owner >= 0) & (coverage == 1)
     ys, xs = np.nonzero(mask)
-    return PixelPrediction(xs, ys, owner[ys, xs], weights[ys, xs], mask, back, np.stack([wx, wy], axis=1))
+    return PixelPrediction(xs, ys, owner[ys, xs], weights[ys, xs], mask, back, np.stack([wx, wy], axis=1),
+                           coverage)
 
 
 def screen_gradient(window: np.ndarray, colors: np.ndarray) -> np.ndarray:

@@ -17,10 +17,12 @@ PACKAGES = ("oracle", "conformance")
 LAYERS = (
     ("oracle",),
     ("conformance.vocabulary", "conformance.versions"),
-    ("conformance.glcalls", "conformance.strategies", "conformance.expectations", "conformance.backends"),
-    ("conformance.judge", "conformance.known", "conformance.feature_scenes", "conformance.report"),
+    ("conformance.glcalls", "conformance.strategies", "conformance.expectations", "conformance.backends",
+     "conformance.trace", "conformance.stream_machine"),
+    ("conformance.judge", "conformance.stream_judge", "conformance.known", "conformance.feature_scenes",
+     "conformance.report"),
     ("conformance.harness",),
-    ("conformance.plugin", "conformance.suite", "conformance.fixtures"),
+    ("conformance.plugin", "conformance.suite", "conformance.fixtures", "conformance.trace_check"),
     ("conformance.measure",),
     ("conformance.commands",),
 )

@@ -12,9 +12,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from conformance.commands import backends, bench, expectations, fixtures, report, run, shade
+from conformance.commands import backends, bench, expectations, fixtures, report, run, shade, trace
 
-COMMANDS = (shade, bench, run, report, fixtures, expectations, backends)
+COMMANDS = (shade, bench, run, report, fixtures, expectations, backends, trace)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -26,12 +26,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    from oracle.calls import StreamFormatError
     from oracle.scene import SceneError
 
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except SceneError as exc:
+    except (SceneError, StreamFormatError) as exc:
         print(f"litmus: {exc}", file=sys.stderr)
         return 2

@@ -16,8 +16,10 @@ def add_subcommand(subparsers: Any) -> None:
     p.add_argument("--extensions", action="store_true", help="also print each backend's extension list")
     p.set_defaults(func=_cmd_backends)
 
-    p = subparsers.add_parser("probe", help="run one probe on a scene; print its colours and the oracle's as JSON")
-    p.add_argument("scene", help="scene JSON file ('-' for standard input)")
+    p = subparsers.add_parser("probe", help="run one probe on a scene, or a call stream on the backend; print "
+                              "its colours and the oracle's as JSON")
+    p.add_argument("scene", help="scene or call-stream JSON file ('-' for standard input); a call stream always "
+                   "takes the calls probe")
     p.add_argument("--backend", default=DEFAULT_BACKEND,
                    help="built-in name, litmus.backends entry point or package.module:Class "
                    f"(default {DEFAULT_BACKEND})")
@@ -59,10 +61,13 @@ def _cmd_probe(args: argparse.Namespace) -> int:
     from conformance.backends import BackendUnavailable, open_backend, run_probe
     from conformance.backends.oracle_backend import OracleBackend
     from conformance.backends.probes import feedback_calls, image_calls, point_calls
-    from conformance.commands.scene_input import load_scene_file
+    from conformance.commands.scene_input import load_input_file
     from conformance.glcalls import to_c
+    from oracle.calls import CallStream
 
-    scene = load_scene_file(args.scene)
+    scene = load_input_file(args.scene)
+    if isinstance(scene, CallStream):
+        return _probe_stream(scene, args)
     try:
         backend = open_backend(args.backend, timeout_s=args.timeout)
     except (BackendUnavailable, ValueError) as exc:
@@ -96,3 +101,36 @@ def _cmd_probe(args: argparse.Namespace) -> int:
     json.dump(out, sys.stdout, indent=1)
     sys.stdout.write("\n")
     return 0 if result.status in ("ok", "gl-error") else 1
+
+
+def _probe_stream(stream: Any, args: argparse.Namespace) -> int:
+    """The calls probe on the backend, judged against the oracle's state machine (exit 1 on a failure)."""
+    from conformance.backends import BackendUnavailable, open_backend, run_probe
+    from conformance.harness import stream_image_size
+    from conformance.stream_judge import judge_stream
+    from conformance.vocabulary import STREAM_PROBE, Status
+    from oracle.calls import to_c
+    from oracle.glstate import execute
+
+    execution = execute(stream)
+    try:
+        backend = open_backend(args.backend, timeout_s=args.timeout)
+    except (BackendUnavailable, ValueError) as exc:
+        print(f"litmus: {exc}", file=sys.stderr)
+        return 2
+    size = tuple(args.size) if args.size else stream_image_size(execution)
+    try:
+        result = run_probe(backend, STREAM_PROBE, [stream], size=size)[0]
+    finally:
+        backend.close()
+    judgement = judge_stream(stream, execution, result)
+    out: dict[str, Any] = {"backend": args.backend, "probe": STREAM_PROBE, "status": result.status,
+                           "verdict": judgement.status.label, "detail": judgement.detail,
+                           **{k: v for k, v in judgement.as_dict().items() if k in ("draws", "queries", "errors",
+                                                                                     "problems", "pixels")},
+                           "gl_errors": result.gl_errors}
+    if args.c:
+        out["c"] = to_c(stream)
+    json.dump(out, sys.stdout, indent=1, default=float)
+    sys.stdout.write("\n")
+    return 0 if judgement.status < Status.FAIL else 1

@@ -9,8 +9,8 @@ from typing import Any
 
 
 def add_subcommand(sub: Any) -> None:
-    p = sub.add_parser("shade", help="light a scene with the oracle and print its colours as JSON")
-    p.add_argument("scene", help="scene JSON file ('-' for standard input)")
+    p = sub.add_parser("shade", help="light a scene or call stream with the oracle and print its colours as JSON")
+    p.add_argument("scene", help="scene or call-stream JSON file ('-' for standard input)")
     p.add_argument("--terms", action="store_true", help="also print the per-term breakdown")
     p.add_argument("--specular", choices=("blinn", "phong"), default="blinn",
                    help="blinn: GL's half vector (default); phong: the lecture's (R.V)^n variant")
@@ -22,11 +22,16 @@ def add_subcommand(sub: Any) -> None:
 def shade_command(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from conformance.commands.scene_input import load_scene_file
+    from conformance.commands.scene_input import load_input_file
+    from oracle.calls import CallStream
     from oracle.lighting import shade
     from oracle.scene_json import json_text
 
-    scene = load_scene_file(args.scene)
+    scene = load_input_file(args.scene)
+    if isinstance(scene, CallStream):
+        out = _stream_output(scene, args)
+        sys.stdout.write(json.dumps(out) + "\n" if args.compact else json_text(out))
+        return 0
     s = shade(scene, specular=args.specular, dtype=np.float32 if args.float32 else np.float64, terms=args.terms)
     out: dict = {
         "front_primary": s.front.primary.tolist(),
@@ -44,3 +49,30 @@ def shade_command(args: argparse.Namespace) -> int:
         out["terms"]["lights"] = list(s.light_indices)
     sys.stdout.write(json.dumps(out) + "\n" if args.compact else json_text(out))
     return 0
+
+
+def _stream_output(stream: Any, args: argparse.Namespace) -> dict[str, Any]:
+    """Every draw's colours (the state machine's scene of it, lit per segment), every query's value and every
+    GL error the spec requires."""
+    import numpy as np
+
+    from oracle.glstate import execute, shade_draw
+
+    execution = execute(stream)
+    draws = []
+    for d in execution.draws:
+        entry: dict[str, Any] = {"draw": d.ordinal, "call": d.call, "path": list(d.path), "primitive": d.primitive,
+                                 "vertices": len(d.scene.vertices)}
+        if d.vertex_not_judged:
+            entry["not_judged"] = d.vertex_not_judged
+        if len(d.scene.vertices):
+            s = shade_draw(d, specular=args.specular, dtype=np.float32 if args.float32 else np.float64)
+            entry.update(front_primary=s.front.primary.tolist(), front_secondary=s.front.secondary.tolist(),
+                         back_primary=s.back.primary.tolist(), back_secondary=s.back.secondary.tolist())
+        draws.append(entry)
+    return {"draws": draws,
+            "queries": [{"call": q.call, "query": q.name, "args": list(q.args), "value": list(q.value),
+                         "defined": q.defined} for q in execution.queries],
+            "errors": [{"call": e.call, "path": list(e.path), "error": e.error, "why": e.why}
+                       for e in execution.errors],
+            "unmodelled": [{"call": k, "name": n} for k, n in execution.unmodelled]}

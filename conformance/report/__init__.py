@@ -31,7 +31,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from conformance.report import charts, images, summary
+from conformance.report import charts, images, summary, traces
 from conformance.report.load import DERIVED_FIELDS, KEPT_FIELDS, ReportInputError, RunData, load_run, run_expectations
 from conformance.versions import package_version
 from conformance.vocabulary import CHECKS, FEATURES, Status
@@ -77,6 +77,16 @@ def _environment():  # -> jinja2.Environment
     return env
 
 
+def _stream_c_source(stream: dict[str, Any], what: str) -> str:
+    try:
+        from oracle.calls import stream_from_json, to_c
+
+        parsed = stream_from_json(stream)
+        return to_c(type(parsed)(parsed.calls, parsed.name, what, parsed.meta))
+    except Exception as exc:  # the report must not die on one stream
+        return f"/* C rendering unavailable: {type(exc).__name__}: {exc} */"
+
+
 def _c_source(scene: dict[str, Any], what: str) -> str:
     try:
         from conformance.glcalls import gl_calls, to_c
@@ -114,6 +124,10 @@ def _prepare_cases(data: RunData, out: Path, backend: str) -> dict[str, list[dic
                 _write_if_changed(out / c["scene_file"], json_text(c["scene"]))
                 c["replay"] = (f"litmus probe --backend {c.get('backend') or backend} --probe "
                                f"{'point' if c['probe'] == 'state' else c['probe']} {out / c['scene_file']}")
+            if "stream" in c:
+                c["scene_file"] = f"streams/{c['id']}.json"
+                _write_if_changed(out / c["scene_file"], json_text(c["stream"]))
+                c["replay"] = f"litmus probe --backend {c.get('backend') or backend} {out / c['scene_file']}"
             if rank >= MAX_FAILURES_SHOWN:
                 continue
             c["shown"] = True
@@ -127,6 +141,10 @@ def _prepare_cases(data: RunData, out: Path, backend: str) -> dict[str, list[dic
                 c["scene_text"] = json_text(c["scene"])
                 c["c_source"] = _c_source(c["scene"], f"litmus: {c['status']} of {c['test']} ({c['probe']} probe) on "
                                                                    f"{c.get('backend') or backend}")
+            if "stream" in c:
+                c["input_kind"] = "call stream"
+                c["c_source"] = _stream_c_source(c["stream"], f"litmus: {c['status']} of {c['test']} (call stream) "
+                                                              f"on {c.get('backend') or backend}")
             if c.get("images"):
                 px = images.load_pixels(data.base, c)
                 if px is not None:
@@ -198,10 +216,13 @@ def render_run(data: RunData, out: Path, *, charts_too: bool = True, up: str = "
                "up": up, "n_cases": len(data.cases), "summary": run_summary,
                "verdict": summary.run_verdict(run_summary, data.cases)}
     env = _environment()
+    context["traces"] = traces.write_pages(data.traces, data.cases, out, env.get_template("trace.html.j2"), context,
+                                           _write)
     if charts_too:  # the merged results; a rewrite during the run leaves them to the end
         stored = [{k: v for k, v in c.items() if k in KEPT_FIELDS or k not in DERIVED_FIELDS} for c in data.cases]
         _write(out / "results.json", json.dumps({"run": data.meta, "summary": run_summary, "backends": data.runs,
-                                                 "tests": data.tests, "cases": stored}, default=str))
+                                                 "tests": data.tests, "cases": stored, "traces": data.traces},
+                                                default=str))
     for feature, items in failures.items():
         _write(out / "features" / f"{feature}.html",
                env.get_template("feature.html.j2").render(root="../", feature=feature, items=items, **context))

@@ -62,10 +62,11 @@ def matrix(cases: list[dict[str, Any]]) -> dict[str, dict[str, dict[str, Any]]]:
 
 def mark_minimal(cases: list[dict[str, Any]]) -> None:
     """Hypothesis replays the minimal failing example last: that record of each (test, probe) is the minimal.
-    A known deviation's replay is not hypothesis's: its scene is minimal by construction, and not marked."""
+    A known deviation's replay is not hypothesis's: its scene is minimal by construction, and not marked; nor is
+    a traced program's draw (litmus trace), which is the program's, not shrunk."""
     last: dict[tuple[str, str], int] = {}
     for k, c in enumerate(cases):
-        if c["status"] == "fail" and "scene" in c and not c.get("deviation"):
+        if c["status"] == "fail" and ("scene" in c or "stream" in c) and not c.get("deviation") and not c.get("trace"):
             last[(c["test"], c["probe"])] = k
     for k, c in enumerate(cases):
         c["minimal"] = last.get((c["test"], c["probe"])) == k

@@ -1,0 +1,260 @@
+"""Judging a call stream: every draw's vertex colours, every query's answer, every GL error, and the pixels.
+
+The oracle's state machine (``oracle.glstate.execute``) says what each draw must be lit as, what each query
+must return and which errors each call must raise; the backend's "calls" probe (conformance/backends,
+``stream_run``) says what it did. The two line up by draw ordinal (a pass-through marker before every draw
+command) and by call index.
+
+- Draws: each judgeable draw is judged as a scene (``judge.judge_vertices``) on the feedback vertices that
+  came back unclipped, with the draw's own shading (``oracle.glstate.shade_draw``: one segment per lighting
+  state inside a Begin/End). A vertex GL did not emit (clipped away, culled) is not judged.
+- Queries: within ``QUERY_ABS + QUERY_REL * |expected|`` per value, where the spec defines the value.
+- Errors: at each point where errors are read (after every call; inside a Begin/End, after its glEnd, where
+  glGetError is no longer an error), the first error the spec requires must be raised and nothing it does not
+  require.
+- Pixels (when the probe rendered an image): a draw's interior pixels that no other draw may touch, under
+  ``judge.PIXEL_RULE``; a stream with a draw whose pixels litmus cannot predict judges no pixel and says why.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+
+from conformance.backends.stream_feedback import error_read_points
+from conformance.judge import (
+    PIXEL_RULE,
+    Judgement,
+    PixelJudgement,
+    expected_image,
+    judge_pixels,
+    judge_vertices,
+    verdict_of_probe_status,
+)
+from conformance.vocabulary import STREAM_PROBE, Status
+from oracle.bounds import GL_SPEC
+from oracle.calls import CallStream
+from oracle.glstate import Draw, Execution, shade_draw
+from oracle.raster import clip_coordinates, predict_pixels, triangles
+from oracle.shading import Shading
+
+QUERY_REL = 1e-5  # GL 2.1 2.1.1: 1 part in 10^5 per operation; a query is a transform at most
+QUERY_ABS = 1e-6
+MAX_DRAW_MISMATCHES = 4
+STREAM_RULE = ("every draw's vertices as a scene (the vertex rule); every query within 1e-6 + 1e-5 |expected|; "
+               "every call raises exactly the GL errors the spec requires (inside Begin/End: read after glEnd)")
+
+DrawJudge = Callable[[Draw, Any, Judgement, Shading], Judgement]
+"""A second look at a failing draw (the harness recognises known deviations with it)."""
+
+
+@dataclass
+class StreamJudgement(Judgement):
+    """A stream's verdict, with what was judged of each draw, query and error."""
+
+    draws: list[dict[str, Any]] = field(default_factory=list)
+    queries: list[dict[str, Any]] = field(default_factory=list)
+    errors: list[dict[str, Any]] = field(default_factory=list)
+    problems: list[str] = field(default_factory=list)
+    pixels: PixelJudgement | None = None
+
+    def as_dict(self) -> dict[str, Any]:
+        out = super().as_dict()
+        out.pop("pixels", None)
+        if self.pixels is not None:
+            out["pixels"] = self.pixels.as_dict()
+        return out
+
+
+def draw_shading(draw: Draw, deviations: tuple[str, ...] = ()) -> Shading:
+    """The draw's verdict material: GL's tolerance model over each of its segments."""
+    return shade_draw(draw, error_model=GL_SPEC, deviations=deviations) if deviations else \
+        shade_draw(draw, error_model=GL_SPEC)
+
+
+def _draw_rows(draw: Draw, result: Any, rows: np.ndarray) -> SimpleNamespace:
+    """The feedback rows of one draw as a feedback ProbeResult over the draw's own vertex numbering."""
+    raw = np.asarray(result.vertex_index, dtype=np.int64)[rows]
+    n = len(draw.scene.vertices)
+    if draw.elements is None:
+        index = raw
+    else:  # an array draw's marker is the array element: the first draw vertex that used that element
+        first: dict[int, int] = {}
+        for k, e in enumerate(draw.elements):
+            first.setdefault(int(e), k)
+        index = np.array([first.get(int(e), -1) for e in raw], dtype=np.int64)
+    keep = (index >= 0) & (index < n)
+    rows, index = rows[keep], index[keep]
+    return SimpleNamespace(status="ok", probe="feedback", colors=np.asarray(result.colors)[rows],
+                           window=np.asarray(result.window)[rows], vertex_index=index,
+                           polygon=np.asarray(result.polygon)[rows], detail="")
+
+
+def _judge_draws(execution: Execution, result: Any, second_look: DrawJudge | None,
+                 out: StreamJudgement) -> list[Judgement]:
+    draw_of = np.asarray(result.draw if result.draw is not None else np.zeros(0), dtype=np.int64)
+    judged: list[Judgement] = []
+    for d in execution.draws:
+        entry: dict[str, Any] = {"draw": d.ordinal, "call": d.call, "path": list(d.path), "primitive": d.primitive,
+                                 "vertices": len(d.scene.vertices)}
+        if d.vertex_not_judged:
+            entry.update(status="not-judged", reason=d.vertex_not_judged)
+            out.draws.append(entry)
+            continue
+        sub = _draw_rows(d, result, np.flatnonzero(draw_of == d.ordinal))
+        shading = draw_shading(d)
+        j = judge_vertices(d.scene, sub, shading)
+        if j.status >= Status.FAIL and second_look is not None:
+            j = second_look(d, sub, j, shading)
+        entry.update(status=j.status.label, observed=len(sub.vertex_index), failed=j.failed,
+                     worst_ratio=j.worst_ratio, mismatches=[m.as_dict() for m in j.mismatches[:MAX_DRAW_MISMATCHES]])
+        if j.known:
+            entry["known"] = list(j.known)
+        out.draws.append(entry)
+        judged.append(j)
+    return judged
+
+
+def _judge_queries(execution: Execution, result: Any, out: StreamJudgement) -> None:
+    got = {int(q["index"]): q for q in (result.state or {}).get("queries", [])}
+    for q in execution.queries:
+        if q.name == "glGetError":
+            continue  # the probe reads errors after every call; they are judged call by call below
+        entry: dict[str, Any] = {"call": q.call, "query": f"{q.name}({', '.join(map(str, q.args))})",
+                                 "expected": list(q.value)}
+        seen = got.get(q.call)
+        if not q.defined:
+            entry.update(status="not-judged", reason="the spec leaves this value undefined")
+        elif seen is None:
+            entry.update(status="fail", reason="the backend returned no value")
+        else:
+            value = np.asarray(seen.get("value", []), dtype=np.float64).reshape(-1)
+            want = np.asarray(q.value, dtype=np.float64).reshape(-1)
+            entry["observed"] = value.tolist()
+            if value.shape != want.shape:
+                entry.update(status="fail", reason=f"{len(value)} values, expected {len(want)}")
+            else:
+                ok = np.abs(value - want) <= QUERY_ABS + QUERY_REL * np.abs(want)
+                entry["status"] = "pass" if bool(ok.all()) else "fail"
+        out.queries.append(entry)
+        if entry["status"] == "fail":
+            reason = f" ({entry['reason']})" if "reason" in entry else ""
+            out.problems.append(f"call {q.call}: {entry['query']} returned {entry.get('observed')}, "
+                                f"expected {entry['expected']}{reason}")
+
+
+def _judge_errors(stream: CallStream, execution: Execution, result: Any, out: StreamJudgement) -> None:
+    """At each point where the probe reads errors: the first error the spec requires there must be raised
+    (its flag was clear), and nothing it does not require. Later errors of the same Begin/End may be missing:
+    an implementation with one error flag records only the first (GL 2.1 2.5)."""
+    read_at = [k for k, _ in error_read_points(stream)]
+    want: dict[int, list[str]] = {}
+    why: dict[tuple[int, str], str] = {}
+    for e in execution.errors:
+        k = read_at[e.call] if 0 <= e.call < len(read_at) else e.call
+        if e.error not in want.setdefault(k, []):
+            want[k].append(e.error)
+        why.setdefault((k, e.error), e.why)
+    got: dict[int, set[str]] = {}
+    for e in result.gl_errors or []:
+        if e.get("injected"):
+            out.problems.append(f"call {e.get('index')}: litmus's own marker call raised {e.get('error')}")
+            continue
+        got.setdefault(int(e.get("index", -1)), set()).add(str(e.get("error")))
+    text = {k: str(c) for k, c in enumerate(stream.calls)}
+    for k in sorted(set(want) | set(got)):
+        w, g = want.get(k, []), got.get(k, set())
+        missing = [w[0]] if w and w[0] not in g else []
+        extra = sorted(g - set(w))
+        entry = {"call": k, "text": text.get(k, "?"), "expected": w, "observed": sorted(g),
+                 "status": "fail" if missing or extra else "pass"}
+        out.errors.append(entry)
+        for m in missing:
+            out.problems.append(f"call {k}: {text.get(k)} must raise {m} ({why[(k, m)]}); GL raised "
+                                f"{sorted(g) or 'nothing'}")
+        for x in extra:
+            out.problems.append(f"call {k}: {text.get(k)} raised {x}, which the spec does not require there")
+
+
+def judge_stream(stream: CallStream, execution: Execution, result: Any,
+                 second_look: DrawJudge | None = None) -> StreamJudgement:
+    """The verdict on one stream's "calls" probe result against the oracle's execution of it."""
+    if result.status != "ok":
+        return StreamJudgement(verdict_of_probe_status(result.status), STREAM_PROBE, rule=STREAM_RULE,
+                               detail=result.detail or "")
+    out = StreamJudgement(Status.PASS, STREAM_PROBE, rule=STREAM_RULE)
+    seen = int((result.state or {}).get("draws", -1))
+    if seen != len(execution.draws):
+        out.problems.append(f"the backend executed {seen} draw commands, the oracle {len(execution.draws)}: "
+                            "draws cannot be matched")
+        judged: list[Judgement] = []
+    else:
+        judged = _judge_draws(execution, result, second_look, out)
+    _judge_queries(execution, result, out)
+    _judge_errors(stream, execution, result, out)
+    if getattr(result, "image", None) is not None:
+        out.pixels = judge_stream_pixels(execution, np.asarray(result.image, dtype=np.float64))
+        if out.pixels.status >= Status.FAIL:
+            out.problems.append(f"pixels: {out.pixels.detail}")
+    statuses = [j.status for j in judged] + ([Status.FAIL] if out.problems else [])
+    if out.pixels is not None and out.pixels.status >= Status.FAIL:
+        statuses.append(out.pixels.status)
+    worst = max(statuses, default=Status.PASS)
+    if worst < Status.FAIL and any(j.status == Status.KNOWN for j in judged):
+        worst = Status.KNOWN
+    failing = [j for j in judged if j.status >= Status.FAIL] or [j for j in judged if j.status == Status.KNOWN]
+    out.status = worst
+    out.vertices = sum(j.vertices for j in judged)
+    out.failed = sum(j.failed for j in judged) + len(out.problems)
+    out.ambiguous = sum(j.ambiguous for j in judged)
+    out.worst_ratio = max((j.worst_ratio for j in judged), default=0.0)
+    out.mismatches = [m for j in failing[:1] for m in j.mismatches]
+    known = sorted({k for j in judged for k in j.known})
+    if known:
+        out.known = tuple(known)
+    parts = [f"{len(execution.draws)} draws ({sum(1 for d in out.draws if d['status'] != 'not-judged')} judged)",
+             f"{len(out.queries)} queries", f"{sum(len(e['expected']) for e in out.errors)} required GL errors"]
+    out.detail = "; ".join(parts + out.problems[:6])
+    return out
+
+
+def judge_stream_pixels(execution: Execution, image: np.ndarray) -> PixelJudgement:
+    """The pixels of each pixel-judgeable draw that no other draw may touch, under PIXEL_RULE."""
+    height, width = image.shape[:2]
+    exp = np.zeros((height, width, 4))
+    lim = np.zeros((height, width, 4))
+    mask = np.zeros((height, width), dtype=bool)
+    touched = np.zeros((height, width), dtype=np.int32)
+    owned: list[tuple[Draw, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+    for d in execution.draws:
+        n = len(d.scene.vertices)
+        if n and not triangles(d.primitive, n):
+            return PixelJudgement(Status.UNSUPPORTED, "image", rule=PIXEL_RULE,
+                                  detail=f"not judged: draw {d.ordinal} (call {d.call}) draws {d.primitive}, whose "
+                                         "pixels litmus does not predict")
+        if n == 0:
+            continue
+        if np.any(clip_coordinates(d.scene)[:, 3] <= 0):  # GL clips it: the raster model does not follow
+            return PixelJudgement(Status.UNSUPPORTED, "image", rule=PIXEL_RULE,
+                                  detail=f"not judged: draw {d.ordinal} (call {d.call}) reaches behind the eye")
+        pred = predict_pixels(d.scene, width, height, cull=d.cull)
+        mine = pred.touched if pred.touched is not None else np.zeros_like(touched)
+        touched += (mine > 0).astype(np.int32)
+        if d.pixel_not_judged or d.vertex_not_judged:
+            continue
+        e, lm, mk = expected_image(d.scene, width, height, draw_shading(d), cull=d.cull)
+        owned.append((d, e, lm, mk, mine > 0))
+    for _d, e, lm, mk, mine in owned:
+        alone = mk & (touched - mine.astype(np.int32) == 0)
+        exp[alone], lim[alone] = e[alone], lm[alone]
+        mask |= alone
+    if not owned:
+        reasons = sorted({d.pixel_not_judged or d.vertex_not_judged for d in execution.draws} - {""})
+        return PixelJudgement(Status.UNSUPPORTED, "image", rule=PIXEL_RULE,
+                              detail="not judged: " + ("; ".join(reasons[:3]) or "no draw"))
+    return judge_pixels(image, exp, lim, mask)
+
