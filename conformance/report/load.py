@@ -34,6 +34,7 @@ class RunData:
     meta: dict[str, Any] = field(default_factory=dict)  # run.json: backend, profile, command, started, wall_s
     runs: list[dict[str, Any]] = field(default_factory=list)  # "run" records: GL strings, host, libraries
     tests: list[dict[str, Any]] = field(default_factory=list)  # "test" records: a suite test's outcome
+    traces: list[dict[str, Any]] = field(default_factory=list)  # "trace" records: a traced program (litmus trace)
     cases: list[dict[str, Any]] = field(default_factory=list)
     torn_lines: int = 0  # torn last lines skipped (a killed run)
     # how often, and for how long, the run rewrote its report as it went (summed over worker processes)
@@ -48,7 +49,7 @@ class RunData:
 def _check_case(record: Any, where: str) -> None:
     if not isinstance(record, dict):
         raise ReportInputError(f"{where}: not a litmus results record (a JSON object was expected)")
-    if record.get("type") in ("run", "report_rewrites", "test"):
+    if record.get("type") in ("run", "report_rewrites", "test", "trace"):
         return
     missing = [k for k in CASE_FIELDS if k not in record]
     if record.get("type") != "case" or missing:
@@ -83,7 +84,8 @@ def _read_jsonl(path: Path, data: RunData) -> None:
             for key in data.report_rewrites:
                 data.report_rewrites[key] += float(record.get(key) or 0.0)
         else:
-            {"run": data.runs, "test": data.tests}.get(record.get("type"), data.cases).append(record)
+            kept = {"run": data.runs, "test": data.tests, "trace": data.traces}
+            kept.get(record.get("type"), data.cases).append(record)
     data.sources.append(str(path))
 
 
@@ -131,7 +133,7 @@ def load_run(path: Path, label: str | None = None, *, allow_empty: bool = False)
                                "and a list 'cases')")
     data = RunData(label or path.parent.name, path.parent, meta=dict(stored.get("run") or {}),
                    runs=list(stored.get("backends") or []), tests=list(stored.get("tests") or []),
-                   sources=[str(path)])
+                   traces=list(stored.get("traces") or []), sources=[str(path)])
     for k, case in enumerate(stored["cases"]):
         _check_case(case, f"{path}, cases[{k}]")
         data.cases.append({key: v for key, v in case.items() if key not in DERIVED_FIELDS})

@@ -1,0 +1,47 @@
+"""``litmus trace``: judge traced programs end to end (conformance/trace_check.py, docs/traces.md)."""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from conformance.vocabulary import DEFAULT_BACKEND
+
+
+def add_subcommand(sub: Any) -> None:
+    p = sub.add_parser("trace", help="judge apitrace traces (or C programs, built and traced first): every draw "
+                       "re-run on a backend, every frame's pixels")
+    p.add_argument("inputs", nargs="+", metavar="TRACE_OR_PROGRAM",
+                   help="an apitrace .trace file, or a .c program (built with gcc against freeglut and traced under "
+                   "Xvfb on llvmpipe)")
+    p.add_argument("--backend", default=DEFAULT_BACKEND,
+                   help=f"where the draws are re-run: as for litmus run (default {DEFAULT_BACKEND})")
+    p.add_argument("--report", default=None, metavar="DIR",
+                   help="report directory (default reports/<date>-trace-<backend>)")
+    p.add_argument("--no-frames", action="store_true",
+                   help="judge the draws only, not the frames' pixels (no replay with glretrace)")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--expectations", default=None, metavar="FILE",
+                       help="known deviations to recognise (default: the built-in file for the backend's name)")
+    group.add_argument("--no-expectations", action="store_true",
+                       help="recognise no known deviation: every deviation a failure")
+    p.set_defaults(func=trace_command)
+
+
+def trace_command(args: argparse.Namespace) -> int:
+    from conformance.commands.run import expectations_of_args
+    from conformance.trace_check import check_traces
+
+    expectations, problem = expectations_of_args(args)
+    if problem:
+        print(f"litmus trace: {problem}", file=sys.stderr)
+        return 2
+    safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in args.backend)
+    report = Path(args.report or Path("reports") / f"{time.strftime('%Y%m%d-%H%M%S')}-trace-{safe}")
+    command = ["litmus", "trace", *sys.argv[2:]] if sys.argv[1:2] == ["trace"] else ["litmus", "trace", *args.inputs]
+    return check_traces([Path(p) for p in args.inputs], args.backend, report, judge_frames=not args.no_frames,
+                        expectations=expectations, command=" ".join(shlex.quote(c) for c in command))
