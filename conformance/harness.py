@@ -276,7 +276,7 @@ class Check:
             return recognise(draw.scene, sub, judgement, self.session.expectations, feature=self.feature,
                              test=self.test, shading=shading)
 
-        judgement = judge_stream(stream, execution, result, second_look)
+        judgement = judge_stream(stream, execution, result, second_look, self.session.expectations.error_models)
         if judgement.status == Status.KNOWN:
             self._count_known(judgement)
         _target(judgement)
@@ -286,9 +286,36 @@ class Check:
             raise AssertionError(stream_failure_message(self.feature, self.session.backend_name, stream, judgement))
         return judgement
 
-    def _record_stream(self, stream: CallStream, judgement: StreamJudgement, result: Any) -> None:
+    def _replay_stream(self, deviation: Deviation) -> None:
+        """A state-machine deviation's minimal stream: known is as expected, a pass against GL 2.1 is fixed."""
+        __tracebackhide__ = True
+        from oracle.glstate import execute
+
+        stream = deviation.stream
+        assert stream is not None
+        execution = execute(stream)
+        result = self.session.run_probe(STREAM_PROBE, stream, size=None)
+        exact = judge_stream(stream, execution, result)
+        judgement = judge_stream(stream, execution, result, None, self.session.expectations.error_models)
+        fixed = exact.status <= Status.AMBIGUOUS
+        if fixed:
+            source = self.session.expectations.source or "the expectations"
+            judgement = replace(exact, status=Status.PASS if self.session.allow_fixed else Status.FAIL,
+                                detail=f"deviation {deviation.name!r} is fixed: its minimal stream matches GL 2.1; "
+                                       f"remove it from {source}"
+                                       + (" (allowed by --allow-fixed)" if self.session.allow_fixed
+                                          else " (or pass --allow-fixed)"))
+        elif judgement.status == Status.KNOWN:
+            judgement.exact_status = exact.status.label
+            self._count_known(judgement)
+        self._record_stream(stream, judgement, result, deviation=deviation.name, fixed=fixed)
+        if judgement.status >= Status.FAIL:
+            self.failed = True
+            raise AssertionError(stream_failure_message(self.feature, self.session.backend_name, stream, judgement))
+
+    def _record_stream(self, stream: CallStream, judgement: StreamJudgement, result: Any, **extra: Any) -> None:
         record: dict[str, Any] = {"type": "case", "feature": self.feature, "test": self.test,
-                                  "backend": self.session.backend_name, **judgement.as_dict()}
+                                  "backend": self.session.backend_name, **judgement.as_dict(), **extra}
         if self.failed and not _final_example():
             record["shrinking"] = True
         if judgement.status != Status.PASS:
@@ -304,6 +331,9 @@ class Check:
         expected; a pass against GL 2.1 on every probe means the backend no longer has it (*fixed*, a failure
         unless the session allows it); anything else is a new failure."""
         __tracebackhide__ = True
+        if deviation.stream is not None:
+            self._replay_stream(deviation)
+            return
         assert deviation.scene is not None
         scene = deviation.scene
         probes = [p for p in deviation.probes if p in self.session.probes]

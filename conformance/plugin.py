@@ -88,7 +88,8 @@ def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
     """The replay of every known deviation's minimal scene (conformance/suite/test_known_deviations.py), one
     test per deviation, marked with the feature that owns it."""
     if "known_deviation" in metafunc.fixturenames:
-        deviations = [d for d in expectations_of(metafunc.config).deviations if d.scene is not None]
+        deviations = [d for d in expectations_of(metafunc.config).deviations
+                      if d.scene is not None or d.stream is not None]
         metafunc.parametrize("known_deviation", [pytest.param(d, id=d.name, marks=getattr(pytest.mark, d.feature))
                                                  for d in deviations])
 

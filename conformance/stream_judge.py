@@ -41,6 +41,7 @@ from oracle.calls import CallStream
 from oracle.glstate import Draw, Execution, shade_draw
 from oracle.raster import clip_coordinates, predict_pixels, triangles
 from oracle.shading import Shading
+from oracle.stream_deviations import StreamDeviation
 
 QUERY_REL = 1e-5  # GL 2.1 2.1.1: 1 part in 10^5 per operation; a query is a transform at most
 QUERY_ABS = 1e-6
@@ -147,15 +148,39 @@ def _judge_queries(execution: Execution, result: Any, out: StreamJudgement) -> N
                                 f"expected {entry['expected']}{reason}")
 
 
-def _judge_errors(stream: CallStream, execution: Execution, result: Any, out: StreamJudgement) -> None:
-    """At each point where the probe reads errors: the first error the spec requires there must be raised
-    (its flag was clear), and nothing it does not require. Later errors of the same Begin/End may be missing:
-    an implementation with one error flag records only the first (GL 2.1 2.5)."""
+def _compare_errors(stream: CallStream, want: dict[int, list[str]], why: dict[tuple[int, str], str],
+                    got: dict[int, set[str]]) -> tuple[list[dict[str, Any]], list[str]]:
+    """At each read point: the first error required there must be raised, and nothing not required."""
+    text = {k: str(c) for k, c in enumerate(stream.calls)}
+    entries, problems = [], []
+    for k in sorted(set(want) | set(got)):
+        w, g = want.get(k, []), got.get(k, set())
+        missing = [w[0]] if w and w[0] not in g else []
+        extra = sorted(g - set(w))
+        entries.append({"call": k, "text": text.get(k, "?"), "expected": w, "observed": sorted(g),
+                        "status": "fail" if missing or extra else "pass"})
+        for m in missing:
+            problems.append(f"call {k}: {text.get(k)} must raise {m} ({why[(k, m)]}); GL raised "
+                            f"{sorted(g) or 'nothing'}")
+        for x in extra:
+            problems.append(f"call {k}: {text.get(k)} raised {x}, which the spec does not require there")
+    return entries, problems
+
+
+def _judge_errors(stream: CallStream, execution: Execution, result: Any, out: StreamJudgement,
+                  error_models: dict[str, StreamDeviation]) -> list[str]:
+    """Errors against the spec's; where they differ, against each known error model's (its names if one
+    explains every difference: the errors are then known). An implementation with one error flag records only
+    the first error of a Begin/End (GL 2.1 2.5), so later ones may be missing."""
     read_at = [k for k, _ in error_read_points(stream)]
+
+    def at(call: int) -> int:
+        return read_at[call] if 0 <= call < len(read_at) else call
+
     want: dict[int, list[str]] = {}
     why: dict[tuple[int, str], str] = {}
     for e in execution.errors:
-        k = read_at[e.call] if 0 <= e.call < len(read_at) else e.call
+        k = at(e.call)
         if e.error not in want.setdefault(k, []):
             want[k].append(e.error)
         why.setdefault((k, e.error), e.why)
@@ -165,23 +190,36 @@ def _judge_errors(stream: CallStream, execution: Execution, result: Any, out: St
             out.problems.append(f"call {e.get('index')}: litmus's own marker call raised {e.get('error')}")
             continue
         got.setdefault(int(e.get("index", -1)), set()).add(str(e.get("error")))
-    text = {k: str(c) for k, c in enumerate(stream.calls)}
-    for k in sorted(set(want) | set(got)):
-        w, g = want.get(k, []), got.get(k, set())
-        missing = [w[0]] if w and w[0] not in g else []
-        extra = sorted(g - set(w))
-        entry = {"call": k, "text": text.get(k, "?"), "expected": w, "observed": sorted(g),
-                 "status": "fail" if missing or extra else "pass"}
-        out.errors.append(entry)
-        for m in missing:
-            out.problems.append(f"call {k}: {text.get(k)} must raise {m} ({why[(k, m)]}); GL raised "
-                                f"{sorted(g) or 'nothing'}")
-        for x in extra:
-            out.problems.append(f"call {k}: {text.get(k)} raised {x}, which the spec does not require there")
+    entries, problems = _compare_errors(stream, want, why, got)
+    known: list[str] = []
+    if problems:
+        for name, model in error_models.items():
+            predicted = {k: list(v) for k, v in want.items()}
+            reasons = dict(why)
+            for call_index, error in model.extra_errors(stream):
+                k = at(call_index)
+                if error not in predicted.setdefault(k, []):
+                    predicted[k].append(error)
+                reasons.setdefault((k, error), f"known deviation {name}")
+            model_entries, model_problems = _compare_errors(stream, predicted, reasons, got)
+            if not model_problems:
+                for entry, exact in zip(model_entries, _index(entries, model_entries), strict=True):
+                    entry["status"] = "known" if exact == "fail" else entry["status"]
+                entries, problems, known = model_entries, [], [name]
+                break
+    out.errors.extend(entries)
+    out.problems.extend(problems)
+    return known
 
 
-def judge_stream(stream: CallStream, execution: Execution, result: Any,
-                 second_look: DrawJudge | None = None) -> StreamJudgement:
+def _index(exact: list[dict[str, Any]], model: list[dict[str, Any]]) -> list[str]:
+    """The exact comparison's status at each read point of the model's comparison ("pass" where it had none)."""
+    status = {e["call"]: e["status"] for e in exact}
+    return [status.get(e["call"], "pass") for e in model]
+
+
+def judge_stream(stream: CallStream, execution: Execution, result: Any, second_look: DrawJudge | None = None,
+                 error_models: dict[str, StreamDeviation] | None = None) -> StreamJudgement:
     """The verdict on one stream's "calls" probe result against the oracle's execution of it."""
     if result.status != "ok":
         return StreamJudgement(verdict_of_probe_status(result.status), STREAM_PROBE, rule=STREAM_RULE,
@@ -195,7 +233,7 @@ def judge_stream(stream: CallStream, execution: Execution, result: Any,
     else:
         judged = _judge_draws(execution, result, second_look, out)
     _judge_queries(execution, result, out)
-    _judge_errors(stream, execution, result, out)
+    known_errors = _judge_errors(stream, execution, result, out, error_models or {})
     if getattr(result, "image", None) is not None:
         out.pixels = judge_stream_pixels(execution, np.asarray(result.image, dtype=np.float64))
         if out.pixels.status >= Status.FAIL:
@@ -204,7 +242,7 @@ def judge_stream(stream: CallStream, execution: Execution, result: Any,
     if out.pixels is not None and out.pixels.status >= Status.FAIL:
         statuses.append(out.pixels.status)
     worst = max(statuses, default=Status.PASS)
-    if worst < Status.FAIL and any(j.status == Status.KNOWN for j in judged):
+    if worst < Status.FAIL and (known_errors or any(j.status == Status.KNOWN for j in judged)):
         worst = Status.KNOWN
     failing = [j for j in judged if j.status >= Status.FAIL] or [j for j in judged if j.status == Status.KNOWN]
     out.status = worst
@@ -213,9 +251,11 @@ def judge_stream(stream: CallStream, execution: Execution, result: Any,
     out.ambiguous = sum(j.ambiguous for j in judged)
     out.worst_ratio = max((j.worst_ratio for j in judged), default=0.0)
     out.mismatches = [m for j in failing[:1] for m in j.mismatches]
-    known = sorted({k for j in judged for k in j.known})
+    known = sorted({k for j in judged for k in j.known} | set(known_errors))
     if known:
         out.known = tuple(known)
+    if out.status == Status.KNOWN:
+        out.exact_status = Status.FAIL.label
     parts = [f"{len(execution.draws)} draws ({sum(1 for d in out.draws if d['status'] != 'not-judged')} judged)",
              f"{len(out.queries)} queries", f"{sum(len(e['expected']) for e in out.errors)} required GL errors"]
     out.detail = "; ".join(parts + out.problems[:6])

@@ -64,6 +64,9 @@ FEATURES: dict[str, str] = {
 }
 """Feature name -> what it covers. Each is a pytest marker and a row of the report's matrix."""
 
+STREAM_FEATURES = ("call_order", "matrix_stacks", "display_lists", "immediate_mode")
+"""The features judged on call streams (hypothesis's stateful testing) rather than on scenes."""
+
 STREAM_PROBE = "calls"
 """How a backend runs a call stream: feedback of the whole stream, queries and errors call by call, an image."""
 

@@ -11,18 +11,23 @@ from pathlib import Path
 
 import pytest
 
-from conformance.backends import open_backend
+from conformance.backends import open_backend, run_probe
+from conformance.backends.faulty import STREAM_FAULTS
 from conformance.expectations import load_expectations
 from conformance.judge import Status, judge_vertices, oracle_shading
-from conformance.vocabulary import FEATURES
+from conformance.stream_judge import judge_stream
+from conformance.vocabulary import FEATURES, STREAM_PROBE
+from oracle.calls import stream_from_json
+from oracle.glstate import execute
 from oracle.scene_json import scene_from_json
+from oracle.stream_deviations import STREAM_DEVIATIONS
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def litmus_run(tmp_path: Path, *args: str) -> tuple[int, dict, str]:
+def litmus_run(tmp_path: Path, *args: str, profile: str = "ci") -> tuple[int, dict, str]:
     report = tmp_path / "report"
-    proc = subprocess.run([sys.executable, "-m", "conformance.commands", "run", "--profile", "ci", "--report",
+    proc = subprocess.run([sys.executable, "-m", "conformance.commands", "run", "--profile", profile, "--report",
                            str(report), *args], cwd=ROOT, capture_output=True, text=True, timeout=900)
     results = json.loads((report / "results.json").read_text())
     return proc.returncode, results, proc.stdout + proc.stderr
@@ -84,9 +89,45 @@ def test_llvmpipe_passes_the_features_it_implements_right(tmp_path: Path) -> Non
     assert set(statuses_by_feature(results)) == set(features.split(","))
 
 
+def _stream_deviation_still_reported(deviation: dict) -> None:
+    """A state-machine deviation: its minimal stream fails against GL 2.1, and its model explains all of it."""
+    stream = stream_from_json(deviation["stream"])
+    backend = open_backend("osmesa-llvmpipe")
+    try:
+        result = run_probe(backend, STREAM_PROBE, [stream])[0]
+    finally:
+        backend.close()
+    execution = execute(stream)
+    exact = judge_stream(stream, execution, result)
+    assert exact.status == Status.FAIL and exact.problems, exact.as_dict()
+    model = STREAM_DEVIATIONS[deviation["model"][0]]
+    known = judge_stream(stream, execution, result, error_models={deviation["name"]: model})
+    assert known.status == Status.KNOWN and known.known == (deviation["name"],), known.as_dict()
+    assert deviation["feature"] in FEATURES and deviation["cause"]
+
+
+@pytest.mark.parametrize("backend", ["faulty-material-in-begin-end", "faulty-color-material-order"])
+def test_order_bugs_are_caught_by_the_stateful_suite_not_by_the_scene_suite(tmp_path: Path, backend: str) -> None:
+    """A backend whose scene probes are exact but whose call-stream executor mishandles call order."""
+    spec = STREAM_FAULTS[backend]
+    mesa = ("--expectations", "conformance/expectations/osmesa-llvmpipe.json")
+    code, results, log = litmus_run(tmp_path / "scenes", "--backend", spec, "--features",
+                                    "color_material,two_sided,emission", *mesa)
+    assert code == 0, log[-3000:]
+    code, results, log = litmus_run(tmp_path / "streams", "--backend", spec, "--features", "call_order", *mesa)
+    assert code == 1, log[-3000:]
+    fails = [c for c in results["cases"] if c["status"] == "fail" and c["feature"] == "call_order"]
+    assert fails and any(c.get("stream") for c in fails)
+    minimal = [c for c in fails if c.get("stream")][-1]  # hypothesis runs the minimal example last
+    assert len(minimal["stream"]["calls"]) <= 15, minimal["stream"]["calls"]  # shrunk to a few calls
+
+
 @pytest.mark.parametrize("deviation", load_expectations("osmesa-llvmpipe")["deviations"], ids=lambda d: d["name"])
 def test_known_mesa_deviation_is_still_reported(deviation: dict) -> None:
     """Each documented Mesa deviation must still fail, on every probe that can see it (and is explained)."""
+    if "stream" in deviation:
+        _stream_deviation_still_reported(deviation)
+        return
     scene = scene_from_json(deviation["scene"])
     shading = oracle_shading(scene)
     backend = open_backend("osmesa-llvmpipe")

@@ -125,9 +125,10 @@ def test_index_lists_every_fixture_with_versions_and_the_set_stays_small() -> No
     total = sum(f["bytes"] for e in index["fixtures"] for f in e["files"].values())
     assert total < 5_000_000
     features = {e["feature"] for e in index["fixtures"]}
-    from conformance.vocabulary import FEATURES
+    from conformance.vocabulary import FEATURES, STREAM_FEATURES
 
-    assert set(FEATURES) - features == {"state_queries", "gl_errors"}  # every colour feature has fixtures
+    # every colour feature of scenes has fixtures; the fixture format holds no call streams yet
+    assert set(FEATURES) - features == {"state_queries", "gl_errors", *STREAM_FEATURES}
     assert {"lecture/" + n for n in ("unlit_disk", "lit_sphere", "shiny_sphere", "emissive_sphere", "moving_light")} \
         <= {e["id"] for e in index["fixtures"]}
 
@@ -208,7 +209,7 @@ def test_reference_checker_gives_litmus_verdicts_on_mesa(tmp_path: Path) -> None
     assert rc == 1
     assert {k: v for k, v in theirs.items() if v != "not-observed"} == ours
     deviations = {k: v for k, v in ours.items() if "/mesa-" in k[0]}
-    known = load_expectations("osmesa-llvmpipe")["deviations"]
+    known = [d for d in load_expectations("osmesa-llvmpipe")["deviations"] if "scene" in d]  # scene fixtures
     assert len({k[0] for k in deviations}) == len(known) and set(deviations.values()) == {"fail"}
     assert {k[0] for k, v in ours.items() if k[1] == "image" and v == "pass"} >= {"lecture/lit_sphere",
                                                                                    "shading_interpolation/example-1"}

@@ -262,10 +262,6 @@ class GLBackend:
         for mode in (GL.GL_PROJECTION, GL.GL_MODELVIEW):
             GL.glMatrixMode(mode)
             GL.glLoadIdentity()
-        # set, not trusted to glPopAttrib: Mesa 22.3 restores GL_CURRENT_BIT for queries but array draws
-        # without a normal / colour array still take the values set before the pop (docs/mesa-findings.md)
-        GL.glColor4f(1.0, 1.0, 1.0, 1.0)
-        GL.glNormal3f(0.0, 0.0, 1.0)
 
     def _end(self) -> None:
         raw10.glRenderMode(GL.GL_RENDER)

@@ -430,6 +430,12 @@ class StreamExecutor:
 
 def _prepare(backend: Any, viewport: tuple[int, int, int, int]) -> None:
     backend._begin()
+    # set, not trusted to glPopAttrib: Mesa 22.3 restores GL_CURRENT_BIT for queries, but array draws without
+    # a normal / colour array still take the values set before the pop (docs/mesa-findings.md). A query
+    # after them flushes them (vbo), as a fresh context holds them.
+    GL_1_0.glColor4f(1.0, 1.0, 1.0, 1.0)
+    GL_1_0.glNormal3f(0.0, 0.0, 1.0)
+    GL_1_0.glGetFloatv(GL.GL_CURRENT_COLOR, (GL.GLfloat * 4)())
     GL_1_0.glMatrixMode(GL.GL_TEXTURE)
     GL_1_0.glLoadIdentity()
     GL_1_0.glMatrixMode(GL.GL_MODELVIEW)

@@ -17,7 +17,8 @@ from importlib.resources import files
 from pathlib import Path
 from typing import Any
 
-from conformance.vocabulary import FEATURES, PROBES
+from conformance.vocabulary import FEATURES, PROBES, STREAM_PROBE
+from oracle.calls import CallStream, StreamFormatError, stream_from_json
 from oracle.scene import Scene, SceneError
 from oracle.scene_json import scene_from_json
 
@@ -42,6 +43,7 @@ class Deviation:
     test: str = ""  # coarse: the test name (without its module path) whose failures it masks
     probe: str = ""  # coarse: only this probe's failures ("" for every probe)
     raw: dict[str, Any] | None = None  # the file's entry as written, for the report
+    stream: CallStream | None = None  # or the minimal call stream (a deviation of the state machine)
 
     @property
     def coarse(self) -> bool:
@@ -63,7 +65,18 @@ class Expectations:
 
     @property
     def models(self) -> tuple[Deviation, ...]:
-        return tuple(d for d in self.deviations if not d.coarse)
+        """The deviations with a model of the lighting equation (oracle.deviations)."""
+        from oracle.deviations import DEVIATIONS
+
+        return tuple(d for d in self.deviations if d.model and all(m in DEVIATIONS for m in d.model))
+
+    @property
+    def error_models(self) -> dict[str, Any]:
+        """Deviation name -> its model of the state machine's errors (oracle.stream_deviations)."""
+        from oracle.stream_deviations import STREAM_DEVIATIONS
+
+        return {d.name: STREAM_DEVIATIONS[d.model[0]] for d in self.deviations
+                if len(d.model) == 1 and d.model[0] in STREAM_DEVIATIONS}
 
     def run_record(self, allow_fixed: bool) -> dict[str, Any]:
         """What run.json records of them, for the report: the file, the deviations' names, --allow-fixed."""
@@ -90,6 +103,7 @@ def _problem(where: str, field: str, message: str) -> ExpectationsError:
 
 def _deviation(entry: Any, where: str, k: int) -> Deviation:
     from oracle.deviations import DEVIATIONS
+    from oracle.stream_deviations import STREAM_DEVIATIONS
 
     field = f"deviations[{k}]"
     if not isinstance(entry, dict):
@@ -101,9 +115,10 @@ def _deviation(entry: Any, where: str, k: int) -> Deviation:
     if feature not in FEATURES:
         raise _problem(where, f"{field}.feature", f"{feature!r} is not a feature; allowed: {', '.join(FEATURES)}")
     model = entry.get("model", [])
-    if not isinstance(model, list) or any(m not in DEVIATIONS for m in model):
+    stream_model = isinstance(model, list) and len(model) == 1 and model[0] in STREAM_DEVIATIONS
+    if not isinstance(model, list) or (not stream_model and any(m not in DEVIATIONS for m in model)):
         raise _problem(where, f"{field}.model", f"{model!r}: must be a list of oracle deviations from "
-                       f"{', '.join(DEVIATIONS)}")
+                       f"{', '.join(DEVIATIONS)}, or one state-machine deviation from {', '.join(STREAM_DEVIATIONS)}")
     test = entry.get("test", "")
     probe = entry.get("probe", "")
     if not model and not (isinstance(test, str) and test):
@@ -113,19 +128,27 @@ def _deviation(entry: Any, where: str, k: int) -> Deviation:
         raise _problem(where, f"{field}.test", "must be a test name such as 'test_diffuse'")
     if probe not in ("", *PROBES, "state"):
         raise _problem(where, f"{field}.probe", f"{probe!r}: must be one of {', '.join((*PROBES, 'state'))}")
-    probes = entry.get("probes", list(PROBES[:2]))
-    if not isinstance(probes, list) or any(p not in PROBES for p in probes):
-        raise _problem(where, f"{field}.probes", f"{probes!r}: must be a list of {', '.join(PROBES)}")
-    scene = None
+    probes = entry.get("probes", [STREAM_PROBE] if stream_model else list(PROBES[:2]))
+    if not isinstance(probes, list) or any(p not in (*PROBES, STREAM_PROBE) for p in probes):
+        raise _problem(where, f"{field}.probes", f"{probes!r}: must be a list of {', '.join((*PROBES, STREAM_PROBE))}")
+    scene = stream = None
     if "scene" in entry:
         try:
             scene = scene_from_json(entry["scene"])
         except SceneError as exc:
             raise _problem(where, f"{field}.scene", str(exc)) from None
+    elif "stream" in entry:
+        try:
+            stream = stream_from_json(entry["stream"])
+        except StreamFormatError as exc:
+            raise _problem(where, f"{field}.stream", str(exc)) from None
+    elif stream_model:
+        raise _problem(where, f"{field}.stream", "a state-machine deviation needs its minimal call stream, replayed "
+                       "every run")
     elif model:
         raise _problem(where, f"{field}.scene", "a deviation with a model needs its minimal scene, replayed every run")
     return Deviation(name, feature, str(entry.get("summary", "")), str(entry.get("cause", "")), tuple(model), scene,
-                     tuple(probes), test, probe, entry)
+                     tuple(probes), test, probe, entry, stream)
 
 
 def parse_expectations(data: Any, where: str) -> Expectations:
