@@ -12,8 +12,10 @@ command) and by call index.
 - Errors: at each point where errors are read (after every call; inside a Begin/End, after its glEnd, where
   glGetError is no longer an error), the first error the spec requires must be raised and nothing it does not
   require.
-- Pixels (when the probe rendered an image): a draw's interior pixels that no other draw may touch, under
-  ``judge.PIXEL_RULE``; a stream with a draw whose pixels litmus cannot predict judges no pixel and says why.
+- Pixels (when the probe rendered an image): the pixels one triangle of one draw surely makes, over all the
+  draws in order and under the depth test where it is on (``oracle.raster.predict_frame``), under
+  ``judge.PIXEL_RULE``; a stream with a points or lines draw whose pixels litmus cannot predict, or a draw
+  reaching behind the eye, judges no pixel and says why.
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from conformance.judge import (
     PIXEL_RULE,
     Judgement,
     PixelJudgement,
-    expected_image,
+    expected_pixels,
     judge_pixels,
     judge_vertices,
     verdict_of_probe_status,
@@ -39,7 +41,7 @@ from conformance.vocabulary import STREAM_PROBE, Status
 from oracle.bounds import GL_SPEC
 from oracle.calls import CallStream
 from oracle.glstate import Draw, Execution, shade_draw
-from oracle.raster import clip_coordinates, predict_pixels, triangles
+from oracle.raster import FrameDraw, clip_coordinates, predict_frame, triangles
 from oracle.shading import Shading
 from oracle.stream_deviations import StreamDeviation
 
@@ -194,13 +196,16 @@ def _judge_errors(stream: CallStream, execution: Execution, result: Any, out: St
     known: list[str] = []
     if problems:
         for name, model in error_models.items():
+            if model.moved_reads is None:
+                continue
             predicted = {k: list(v) for k, v in want.items()}
             reasons = dict(why)
-            for call_index, error in model.extra_errors(stream):
-                k = at(call_index)
-                if error not in predicted.setdefault(k, []):
-                    predicted[k].append(error)
-                reasons.setdefault((k, error), f"known deviation {name}")
+            for failing, nxt in model.moved_reads(stream).items():
+                k, n = at(failing), at(nxt)
+                moved = predicted.pop(k, []) or ["GL_INVALID_OPERATION"]
+                predicted[n] = [*moved, *(e for e in predicted.get(n, []) if e not in moved)]
+                for e in moved:
+                    reasons.setdefault((n, e), why.get((k, e), f"known deviation {name}: read at call {k} failed"))
             model_entries, model_problems = _compare_errors(stream, predicted, reasons, got)
             if not model_problems:
                 for entry, exact in zip(model_entries, _index(entries, model_entries), strict=True):
@@ -220,7 +225,27 @@ def _index(exact: list[dict[str, Any]], model: list[dict[str, Any]]) -> list[str
 
 def judge_stream(stream: CallStream, execution: Execution, result: Any, second_look: DrawJudge | None = None,
                  error_models: dict[str, StreamDeviation] | None = None) -> StreamJudgement:
-    """The verdict on one stream's "calls" probe result against the oracle's execution of it."""
+    """The verdict on one stream's "calls" probe result against the oracle's execution of it; a failure is
+    judged again under each known state-machine deviation (``error_models``): known if one explains it."""
+    exact = _judge_stream(stream, execution, result, second_look, error_models)
+    if exact.status < Status.FAIL or not error_models:
+        return exact
+    from oracle.glstate import execute
+
+    for name, model in error_models.items():
+        if model.rewrite is None:
+            continue
+        again = _judge_stream(stream, execute(model.rewrite(stream)), result, second_look, error_models)
+        if again.status < Status.FAIL:
+            again.status, again.exact_status = Status.KNOWN, exact.status.label
+            again.known = tuple(sorted({*again.known, name}))
+            again.detail = f"known ({name}): " + again.detail
+            return again
+    return exact
+
+
+def _judge_stream(stream: CallStream, execution: Execution, result: Any, second_look: DrawJudge | None,
+                  error_models: dict[str, StreamDeviation] | None) -> StreamJudgement:
     if result.status != "ok":
         return StreamJudgement(verdict_of_probe_status(result.status), STREAM_PROBE, rule=STREAM_RULE,
                                detail=result.detail or "")
@@ -262,39 +287,40 @@ def judge_stream(stream: CallStream, execution: Execution, result: Any, second_l
     return out
 
 
+def _frame_draw(d: Draw) -> FrameDraw:
+    """A draw as the frame prediction takes it: its pixels judged only if litmus predicts them and its scene holds
+    its own primitive (a scene of an incomplete primitive is "points")."""
+    judged = not (d.pixel_not_judged or d.vertex_not_judged) and d.scene.primitive == d.primitive
+    return FrameDraw(d.scene, d.cull, d.depth, judged, d.depth_epoch, d.color_epoch, d.primitive)
+
+
 def judge_stream_pixels(execution: Execution, image: np.ndarray) -> PixelJudgement:
-    """The pixels of each pixel-judgeable draw that no other draw may touch, under PIXEL_RULE."""
+    """The pixels one triangle of one draw surely makes, over every draw of the stream or frame in order and
+    under the depth test where it is on (``oracle.raster.predict_frame``), under PIXEL_RULE."""
     height, width = image.shape[:2]
+    draws = [d for d in execution.draws if len(d.scene.vertices)]
+    judgeable = [d for d in draws if not (d.pixel_not_judged or d.vertex_not_judged)
+                 and triangles(d.primitive, len(d.scene.vertices))]
+    if not judgeable:  # decided without predicting a pixel
+        reasons = sorted({d.pixel_not_judged or d.vertex_not_judged for d in execution.draws} - {""})
+        return PixelJudgement(Status.UNSUPPORTED, "image", rule=PIXEL_RULE,
+                              detail="not judged: " + ("; ".join(reasons[:3]) or "no draw of triangles"))
+    for d in draws:
+        why = d.pixel_not_judged or d.vertex_not_judged
+        if why and not triangles(d.primitive, len(d.scene.vertices)):  # its size may not be 1: its pixels unknown
+            return PixelJudgement(Status.UNSUPPORTED, "image", rule=PIXEL_RULE,
+                                  detail=f"not judged: draw {d.ordinal} (call {d.call}) draws {d.primitive}, whose "
+                                         f"pixels litmus does not predict ({why})")
+        if np.any(clip_coordinates(d.scene)[:, 3] <= 0) and triangles(d.primitive, len(d.scene.vertices)):
+            return PixelJudgement(Status.UNSUPPORTED, "image", rule=PIXEL_RULE,
+                                  detail=f"not judged: draw {d.ordinal} (call {d.call}) reaches behind the eye")
+    frame = predict_frame([_frame_draw(d) for d in draws], width, height)
     exp = np.zeros((height, width, 4))
     lim = np.zeros((height, width, 4))
     mask = np.zeros((height, width), dtype=bool)
-    touched = np.zeros((height, width), dtype=np.int32)
-    owned: list[tuple[Draw, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
-    for d in execution.draws:
-        n = len(d.scene.vertices)
-        if n and not triangles(d.primitive, n):
-            return PixelJudgement(Status.UNSUPPORTED, "image", rule=PIXEL_RULE,
-                                  detail=f"not judged: draw {d.ordinal} (call {d.call}) draws {d.primitive}, whose "
-                                         "pixels litmus does not predict")
-        if n == 0:
-            continue
-        if np.any(clip_coordinates(d.scene)[:, 3] <= 0):  # GL clips it: the raster model does not follow
-            return PixelJudgement(Status.UNSUPPORTED, "image", rule=PIXEL_RULE,
-                                  detail=f"not judged: draw {d.ordinal} (call {d.call}) reaches behind the eye")
-        pred = predict_pixels(d.scene, width, height, cull=d.cull)
-        mine = pred.touched if pred.touched is not None else np.zeros_like(touched)
-        touched += (mine > 0).astype(np.int32)
-        if d.pixel_not_judged or d.vertex_not_judged:
-            continue
-        e, lm, mk = expected_image(d.scene, width, height, draw_shading(d), cull=d.cull)
-        owned.append((d, e, lm, mk, mine > 0))
-    for _d, e, lm, mk, mine in owned:
-        alone = mk & (touched - mine.astype(np.int32) == 0)
-        exp[alone], lim[alone] = e[alone], lm[alone]
-        mask |= alone
-    if not owned:
-        reasons = sorted({d.pixel_not_judged or d.vertex_not_judged for d in execution.draws} - {""})
-        return PixelJudgement(Status.UNSUPPORTED, "image", rule=PIXEL_RULE,
-                              detail="not judged: " + ("; ".join(reasons[:3]) or "no draw"))
+    for k in np.unique(frame.draw[frame.mask]):
+        d = draws[int(k)]
+        e, lm, mk = expected_pixels(d.scene, frame.of_draw(int(k)), width, height, draw_shading(d))
+        exp[mk], lim[mk] = e[mk], lm[mk]
+        mask |= mk
     return judge_pixels(image, exp, lim, mask)
-

@@ -99,7 +99,7 @@ def _stream_deviation_still_reported(deviation: dict) -> None:
         backend.close()
     execution = execute(stream)
     exact = judge_stream(stream, execution, result)
-    assert exact.status == Status.FAIL and exact.problems, exact.as_dict()
+    assert exact.status == Status.FAIL, exact.as_dict()
     model = STREAM_DEVIATIONS[deviation["model"][0]]
     known = judge_stream(stream, execution, result, error_models={deviation["name"]: model})
     assert known.status == Status.KNOWN and known.known == (deviation["name"],), known.as_dict()

@@ -428,14 +428,20 @@ class StreamExecutor:
             self.lists.update(range(result, result + int(c.args[0])))
 
 
-def _prepare(backend: Any, viewport: tuple[int, int, int, int]) -> None:
-    backend._begin()
-    # set, not trusted to glPopAttrib: Mesa 22.3 restores GL_CURRENT_BIT for queries, but array draws without
-    # a normal / colour array still take the values set before the pop (docs/mesa-findings.md). A query
-    # after them flushes them (vbo), as a fresh context holds them.
+def _reset_current() -> None:
+    """GL's initial current colour and normal, set rather than trusted to glPopAttrib: Mesa 22.3 restores
+    GL_CURRENT_BIT for queries, but array draws without a normal / colour array still take the values set
+    before the pop (docs/mesa-findings.md). The query flushes them out of vbo, as a fresh context holds them.
+    Done before a stream and after it, so that neither an earlier input nor the stream leaks into the next."""
     GL_1_0.glColor4f(1.0, 1.0, 1.0, 1.0)
     GL_1_0.glNormal3f(0.0, 0.0, 1.0)
     GL_1_0.glGetFloatv(GL.GL_CURRENT_COLOR, (GL.GLfloat * 4)())
+    read_errors()
+
+
+def _prepare(backend: Any, viewport: tuple[int, int, int, int]) -> None:
+    backend._begin()
+    _reset_current()
     GL_1_0.glMatrixMode(GL.GL_TEXTURE)
     GL_1_0.glLoadIdentity()
     GL_1_0.glMatrixMode(GL.GL_MODELVIEW)
@@ -459,6 +465,7 @@ def _feedback_pass(backend: Any, stream: CallStream, executor: type[StreamExecut
         ex.delete_lists()
     finally:
         backend._end()
+        _reset_current()
     return ex, (buf[:count] if count >= 0 else None)
 
 
@@ -484,6 +491,7 @@ def _image_pass(backend: Any, stream: CallStream, executor: type[StreamExecutor]
         return out
     finally:
         backend._end()
+        _reset_current()
 
 
 def run_stream(backend: Any, stream: CallStream, size: tuple[int, int] | None = None,
