@@ -252,10 +252,17 @@ def expected_image(scene: Scene, width: int, height: int, shading: Shading | Non
     """(expected (H, W, 4), per-pixel limit L (H, W, 4), judged mask (H, W)) for an 8-bit framebuffer.
 
     ``cull``: the face GL_CULL_FACE discards, if it is on (culled triangles own no pixel)."""
-    from oracle.raster import predict_pixels, provoking_vertex, screen_gradient, triangles
+    from oracle.raster import predict_pixels
+
+    return expected_pixels(scene, predict_pixels(scene, width, height, cull=cull), width, height, shading)
+
+
+def expected_pixels(scene: Scene, pred: Any, width: int, height: int, shading: Shading | None = None):
+    """``expected_image`` on the pixels of a given prediction (``oracle.raster.PixelPrediction`` of ``scene``'s
+    triangles): the expected colour and limit L of each, and the judged mask less the flagged triangles'."""
+    from oracle.raster import provoking_vertex, screen_gradient, triangles
 
     shading = shading or oracle_shading(scene)
-    pred = predict_pixels(scene, width, height, cull=cull)
     tris = triangles(scene.primitive, len(scene.vertices))
     two_side = scene.light_model.two_side
     colors, tols = {}, {}

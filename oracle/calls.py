@@ -56,13 +56,18 @@ ENUMS: dict[str, int] = {
     "GL_RENDER": 0x1C00, "GL_FEEDBACK": 0x1C01, "GL_3D_COLOR": 0x0602, "GL_4D_COLOR_TEXTURE": 0x0604,
     "GL_LIGHT0": 0x4000, "GL_LIGHT1": 0x4001, "GL_LIGHT2": 0x4002, "GL_LIGHT3": 0x4003, "GL_LIGHT4": 0x4004,
     "GL_LIGHT5": 0x4005, "GL_LIGHT6": 0x4006, "GL_LIGHT7": 0x4007,
-    "GL_COLOR_BUFFER_BIT": 0x4000, "GL_DEPTH_BUFFER_BIT": 0x0100,
+    "GL_COLOR_BUFFER_BIT": 0x4000, "GL_DEPTH_BUFFER_BIT": 0x0100, "GL_STENCIL_BUFFER_BIT": 0x0400,
+    "GL_ACCUM_BUFFER_BIT": 0x0200,
+    "GL_DEPTH_RANGE": 0x0B70, "GL_DEPTH_WRITEMASK": 0x0B72, "GL_DEPTH_CLEAR_VALUE": 0x0B73, "GL_DEPTH_FUNC": 0x0B74,
+    "GL_NEVER": 0x0200, "GL_LESS": 0x0201, "GL_EQUAL": 0x0202, "GL_LEQUAL": 0x0203, "GL_GREATER": 0x0204,
+    "GL_NOTEQUAL": 0x0205, "GL_GEQUAL": 0x0206, "GL_ALWAYS": 0x0207,
 }
 """Spec name -> value, for every enum the modelled calls take (kept here so the oracle needs no OpenGL)."""
 
 ENUM_NAMES: dict[int, str] = {}
 for _name, _value in ENUMS.items():
-    if _name not in ("GL_COLOR_BUFFER_BIT", "GL_NO_ERROR"):  # they share a value with GL_LIGHT0 / GL_POINTS
+    # the buffer bits and GL_NO_ERROR share values with GL_LIGHT0, GL_NEVER, GL_FRONT_LEFT and GL_POINTS
+    if _name not in ("GL_COLOR_BUFFER_BIT", "GL_ACCUM_BUFFER_BIT", "GL_STENCIL_BUFFER_BIT", "GL_NO_ERROR"):
         ENUM_NAMES.setdefault(_value, _name)
 
 # Argument kinds: enum, int, float, bool, floats (a fixed-size float vector: the v forms), array (client array
@@ -99,6 +104,10 @@ SIGNATURES: dict[str, tuple[str, ...]] = {
     # enables and modes
     "glEnable": ("enum",), "glDisable": ("enum",), "glShadeModel": ("enum",), "glFrontFace": ("enum",),
     "glCullFace": ("enum",),
+    # the depth buffer (4.1.6, 4.2.2, 4.2.3) and the depth range (2.11.1); glClear's mask is a number or
+    # "GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT"
+    "glDepthFunc": ("enum",), "glDepthMask": ("intenum",), "glDepthRange": ("float", "float"),
+    "glClearDepth": ("float",), "glClear": ("intenum",),
     # display lists
     "glNewList": ("int", "enum"), "glEndList": (), "glCallList": ("int",),
     # queries: no output pointer; the value is what the stream is judged on
@@ -143,12 +152,20 @@ class CallStream:
 
 
 def enum_value(arg: Arg) -> int | None:
-    """The value of an enum argument ("GL_LIGHT0" or "0x4008"), or None if it is neither."""
+    """The value of an enum argument ("GL_LIGHT0" or "0x4008"), or of a bitmask of them as C and apitrace write
+    it ("GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | 0x8": the parts or'ed), or None if it is neither."""
     if isinstance(arg, str):
         if arg in ENUMS:
             return ENUMS[arg]
         if re.fullmatch(r"0x[0-9a-fA-F]+", arg):
             return int(arg, 16)
+        if "|" in arg:
+            parts = [enum_value(p.strip()) for p in arg.split("|")]
+            if all(p is not None for p in parts):
+                value = 0
+                for p in parts:
+                    value |= p  # type: ignore[operator]
+                return value
     return None
 
 

@@ -5,9 +5,10 @@ it was lit under, every query with the value GL must return, and every error GL 
 The rules, each with its section of the GL 2.1 specification, live with the commands they govern:
 ``glstate_transform`` (2.11: matrices, stacks, viewport), ``glstate_lighting`` (2.7 and 2.14: current
 colour and normal, lights, light model, materials, colour material), ``glstate_enables`` (glEnable and
-the modes), ``glstate_drawing`` (2.6 Begin/End, 2.8 vertex arrays), ``glstate_queries`` (6.1, 2.5
-glGetError), ``glstate_errors`` (2.5: the error flags), ``glstate_unmodelled`` (calls and capabilities
-litmus does not model). This module dispatches the calls and holds what governs them all:
+the modes), ``glstate_depth`` (4.1.6, 4.2: the depth test, buffer clears, frame boundaries),
+``glstate_drawing`` (2.6 Begin/End, 2.8 vertex arrays), ``glstate_queries`` (6.1, 2.5 glGetError),
+``glstate_errors`` (2.5: the error flags), ``glstate_unmodelled`` (calls and capabilities litmus does not
+model). This module dispatches the calls and holds what governs them all:
 
 * 2.5: an erroneous call records its error and changes nothing else;
 * 2.6.3: between glBegin and glEnd only glVertex, glColor, glNormal, glMaterial, glCallList, glEnd (and,
@@ -172,6 +173,7 @@ class Machine(TransformCalls, LightingCalls, EnableCalls, DrawingCalls, QueryCal
                 st.pixel_state[call.name] = self.top
         elif effect.kind == "vertex":
             self.taint(f"{call.name}@{self.top}", why)
+        self.depth_effects(call)
 
 
 def execute(stream: CallStream, *, max_lights: int = 8, max_modelview_depth: int = 32, max_projection_depth: int = 2,

@@ -5,7 +5,7 @@ A draw command is counted (``Draw.ordinal``) whenever it executes, also when it 
 but not when it is rejected inside glBegin/glEnd. A vertex takes the current normal and colour at its
 glVertex call; a glMaterial call between vertices starts a new segment. After glDrawArrays / glDrawElements the
 current normal and colour are undefined where their array was enabled (2.8), and so are the material
-properties that track the colour.
+properties that track the colour. A draw's depth state is ``glstate_depth``'s.
 """
 
 from __future__ import annotations
@@ -26,7 +26,8 @@ from oracle.glstate_arrays import (
     fetch,
     pointer_error,
 )
-from oracle.glstate_core import NAN4, MachineBase, OpenDraw
+from oracle.glstate_core import NAN4, OpenDraw
+from oracle.glstate_depth import DepthCalls
 from oracle.glstate_params import to_float32
 from oracle.glstate_scene import build_scene, judged_count
 from oracle.glstate_types import Draw, Segment
@@ -43,7 +44,7 @@ def _join(reasons: Sequence[str]) -> str:
     return "; ".join(dict.fromkeys(r for r in reasons if r))
 
 
-class DrawingCalls(MachineBase):
+class DrawingCalls(DepthCalls):
     """glBegin, glEnd, glVertex*, the client-array commands, glDrawArrays, glDrawElements."""
 
     # -- what a draw cannot be judged for ------------------------------------------------------------------
@@ -54,7 +55,8 @@ class DrawingCalls(MachineBase):
         both = list(st.tainted.values())
         vertex = [*both, *(f"{OTHER_CLIENT_ARRAYS[a]} enabled at call {k}: litmus does not model it"
                            for a, k in st.other_client_arrays.items() if a in VERTEX_CLIENT_ARRAYS)]
-        pixel = [*both, *(f"{PIXEL_CAPS[cap]} enabled at call {k}" for cap, k in st.pixel_caps.items()),
+        pixel = [*both, *self.draw_depth()[1],
+                 *(f"{PIXEL_CAPS[cap]} enabled at call {k}" for cap, k in st.pixel_caps.items()),
                  *(f"{name} at call {k}" for name, k in st.pixel_state.items()),
                  *(f"{name} at call {k} applies to {primitive}" for name, (k, prims) in st.primitive_state.items()
                    if primitive in prims)]
@@ -91,7 +93,8 @@ class DrawingCalls(MachineBase):
             elements=elements, cull=st.cull_mode if st.cull_face else None,
             vertex_not_judged=_join(vertex_reasons),
             pixel_not_judged=_join([*vertex_reasons, *state_pixel, *pixel]),  # pixels are made of vertex colours
-            provenance=dict(provenance if provenance is not None else st.provenance)))
+            provenance=dict(provenance if provenance is not None else st.provenance),
+            depth=self.draw_depth()[0], depth_epoch=st.depth_epoch, color_epoch=st.color_epoch))
 
     def _empty_draw(self, path: tuple[int, ...], primitive: str, elements: tuple[int, ...] | None) -> None:
         empty4, empty3 = np.zeros((0, 4)), np.zeros((0, 3))

@@ -1,9 +1,10 @@
 """glEnable / glDisable and the modes beside them: glShadeModel (GL 2.1 section 2.14.7), glFrontFace and
 glCullFace (3.5.1).
 
-The lighting capabilities are state; the pixel-only ones litmus knows (depth test, blending, fog, texturing,
-smoothing, stipple...) only mark the pixels of later draws unjudged while enabled; a capability litmus does
-not know marks both vertices and pixels of every later draw, and may itself have been GL_INVALID_ENUM.
+The lighting capabilities and the depth test (glstate_depth) are state; the pixel-only ones litmus knows
+(blending, fog, texturing, smoothing, stipple...) only mark the pixels of later draws unjudged while enabled;
+a capability litmus does not know marks both vertices and pixels of every later draw, and may itself have been
+GL_INVALID_ENUM.
 """
 
 from __future__ import annotations
@@ -13,9 +14,9 @@ from oracle.glstate_core import MachineBase
 from oracle.glstate_unmodelled import HARMLESS_CAPS, PIXEL_CAPS
 
 _CAPS = {0x0B50: "lighting", 0x0B57: "color_material", 0x0BA1: "normalize", 0x803A: "rescale_normal",
-         0x0B44: "cull_face"}
+         0x0B44: "cull_face", 0x0B71: "depth_test"}
 _CAP_NAMES = {0x0B50: "GL_LIGHTING", 0x0B57: "GL_COLOR_MATERIAL", 0x0BA1: "GL_NORMALIZE", 0x803A: "GL_RESCALE_NORMAL",
-              0x0B44: "GL_CULL_FACE"}
+              0x0B44: "GL_CULL_FACE", 0x0B71: "GL_DEPTH_TEST"}
 LIGHT_RANGE = range(0x4000, 0x5000)  # GL_LIGHT0 + i; beyond GL_MAX_LIGHTS they are GL_INVALID_ENUM
 
 

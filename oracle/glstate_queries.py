@@ -30,7 +30,8 @@ _MODE_ENUMS = {"emission": 0x1600, "ambient": 0x1200, "diffuse": 0x1201, "specul
                "ambient_and_diffuse": 0x1602}
 _CAPS = {"GL_LIGHTING": "lighting", "GL_COLOR_MATERIAL": "color_material", "GL_NORMALIZE": "normalize",
          "GL_RESCALE_NORMAL": "rescale_normal", "GL_CULL_FACE": "cull_face",
-         "GL_LIGHT_MODEL_LOCAL_VIEWER": "local_viewer", "GL_LIGHT_MODEL_TWO_SIDE": "two_side"}
+         "GL_LIGHT_MODEL_LOCAL_VIEWER": "local_viewer", "GL_LIGHT_MODEL_TWO_SIDE": "two_side",
+         "GL_DEPTH_TEST": "depth_test", "GL_DEPTH_WRITEMASK": "depth_mask"}
 
 
 def _float_values(st: GLState, name: str) -> tuple[float, ...] | None:
@@ -57,6 +58,8 @@ def _float_values(st: GLState, name: str) -> tuple[float, ...] | None:
         "GL_COLOR_MATERIAL_FACE": lambda: (_FACE_ENUMS[st.color_material_face],),
         "GL_COLOR_MATERIAL_PARAMETER": lambda: (_MODE_ENUMS[st.color_material_mode],),
         "GL_LIGHT_MODEL_COLOR_CONTROL": lambda: (0x81FA if st.color_control == "separate_specular" else 0x81F9,),
+        "GL_DEPTH_FUNC": lambda: (st.depth_func,), "GL_DEPTH_RANGE": lambda: st.depth_range,
+        "GL_DEPTH_CLEAR_VALUE": lambda: (st.clear_depth,),
     }
     get = table.get(name)
     return None if get is None else tuple(float(x) for x in get())

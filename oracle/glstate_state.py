@@ -98,6 +98,17 @@ class GLState:
     front_face: str = "ccw"
     cull_face: bool = False
     cull_mode: str = "back"
+    # the depth buffer (4.1.6, 4.2), the depth range (2.11.1); depth_buffer: why its contents are not known to
+    # be 1.0 where nothing drew since its clear ("" when they are); the epochs count its clears and the colour
+    # buffer's (glstate_depth)
+    depth_test: bool = False
+    depth_func: int = 0x0201  # GL_LESS
+    depth_mask: bool = True
+    depth_range: tuple[float, float] = (0.0, 1.0)
+    clear_depth: float = 1.0
+    depth_buffer: str = "no glClear of the depth buffer since the stream's start (its contents are undefined)"
+    depth_epoch: int = 0
+    color_epoch: int = 0
     # current values (2.7)
     color: Vec = WHITE
     normal: Vec = (0.0, 0.0, 1.0)

@@ -37,6 +37,13 @@ class Draw:
     triangles). The segments cover the judged vertices only: those of complete primitives (2.6.1: an
     incomplete one is ignored), so a draw with none has no segment. ``pixel_not_judged`` repeats every reason of
     ``vertex_not_judged``: the pixels are made from the vertex colours.
+
+    ``depth``: None with the depth test off, else its function ("less", "lequal", "greater"...); litmus predicts
+    the pixels of "less" and "lequal" only, and where it cannot (another function, the mask off, a depth range
+    other than [0, 1], a depth buffer not cleared to 1 in this frame) ``pixel_not_judged`` says why
+    (``oracle.glstate_depth``). ``depth_epoch`` and ``color_epoch`` count the clears of the depth buffer and of
+    the colour buffer (and frame boundaries) before the draw: draws of one depth epoch meet in the depth test,
+    and a draw's colour is gone at the next colour epoch.
     """
 
     ordinal: int
@@ -50,6 +57,9 @@ class Draw:
     vertex_not_judged: str
     pixel_not_judged: str
     provenance: dict[str, int] = field(compare=False)
+    depth: str | None = None
+    depth_epoch: int = 0
+    color_epoch: int = 0
 
     @property
     def judged(self) -> int:

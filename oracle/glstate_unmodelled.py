@@ -3,18 +3,20 @@ capabilities glEnable takes besides the lighting ones.
 
 Every unmodelled call falls in one class, from the most to the least trusting:
 
-* harmless: changes nothing a draw is judged on (clearing, flushing, hints, pixel storage, queries, the
-  window system's calls);
-* cap-gated: state that matters only while a capability is enabled (blending, fog, texturing, depth,
-  stencil, scissor, stipple, clip planes...): the capability itself marks the pixels unjudged;
+* harmless: changes nothing a draw is judged on (clearing the other buffers, flushing, hints, pixel storage,
+  queries, the window system's calls: its swaps end a frame, ``oracle.glstate_depth``);
+* cap-gated: state that matters only while a capability is enabled (blending, fog, texturing, stencil,
+  scissor, stipple, clip planes...): the capability itself marks the pixels unjudged;
 * primitive: state that matters for some primitives only, until the call restores its default
   (glLineWidth for lines, glPointSize for points, glPolygonMode for polygons);
-* pixel: changes the pixels but no vertex colour (colour mask, draw buffer, depth range, raster drawing);
+* pixel: changes the pixels but no vertex colour (colour mask, draw buffer, raster drawing);
 * vertex: may change vertex colours (secondary colour, generic attributes, programs, attribute stacks,
   other matrix loads, list deletion, buffer objects, anything litmus has never heard of).
 
-Where a call's class is not known it is ``vertex``: a draw is never judged that an unknown call might affect.
-Which commands a display list does not compile but executes at once is here too (5.4).
+The float forms of the depth commands (glClearDepthf, glDepthRangef) are harmless here and leave the value
+they set unknown (``oracle.glstate_depth.DEPTH_VALUE_CALLS``). Where a call's class is not known it is
+``vertex``: a draw is never judged that an unknown call might affect. Which commands a display list does not
+compile but executes at once is here too (5.4).
 """
 
 from __future__ import annotations
@@ -25,7 +27,8 @@ from typing import Any
 from oracle.calls import enum_value
 
 HARMLESS_CALLS = frozenset({
-    "glClear", "glClearColor", "glClearDepth", "glClearDepthf", "glClearStencil", "glClearAccum", "glClearIndex",
+    "glClearColor", "glClearStencil", "glClearAccum", "glClearIndex",
+    "glClearDepthf", "glClearDepthx", "glDepthRangef", "glDepthRangex",  # their depth values: glstate_depth
     "glFlush", "glFinish", "glHint", "glPixelStorei", "glPixelStoref", "glReadPixels", "glPixelZoom",
     "glGenLists", "glDeleteQueries", "glGenQueries", "glBeginQuery", "glEndQuery",
     "glPassThrough", "glInitNames", "glLoadName", "glPushName", "glPopName",
@@ -36,7 +39,7 @@ HARMLESS_PREFIXES = ("glX", "egl", "wgl", "agl", "CGL", "glut", "OSMesa", "glGet
 # texturing, fog, the colour index mode, polygon edges: nothing a vertex colour depends on
 CAP_GATED_PREFIXES = (
     "glBlend", "glFog", "glTex", "glBindTexture", "glGenTextures", "glDeleteTextures", "glPrioritizeTextures",
-    "glCopyTex", "glCompressedTex", "glAlphaFunc", "glDepthFunc", "glDepthMask", "glStencil", "glScissor",
+    "glCopyTex", "glCompressedTex", "glAlphaFunc", "glStencil", "glScissor",
     "glLineStipple", "glPolygonStipple", "glLogicOp", "glClipPlane", "glPolygonOffset", "glSampleCoverage",
     "glColorTable", "glColorSubTable", "glConvolution", "glSeparableFilter", "glHistogram", "glMinmax",
     "glResetHistogram", "glResetMinmax", "glMultiTexCoord", "glEdgeFlag", "glIndex", "glClientActiveTexture",
@@ -54,7 +57,7 @@ PRIMITIVE_CALLS: dict[str, tuple[frozenset[str], tuple[Any, ...]]] = {
 }
 _EXTRA_ENUMS = {"GL_FILL": 0x1B02, "GL_TRUE": 1, "GL_FALSE": 0}
 PIXEL_CALLS = frozenset({
-    "glColorMask", "glDrawBuffer", "glDrawBuffers", "glReadBuffer", "glDepthRange", "glDepthRangef", "glAccum",
+    "glColorMask", "glDrawBuffer", "glDrawBuffers", "glReadBuffer", "glAccum",
     "glDrawPixels", "glCopyPixels", "glBitmap", "glPointParameterf", "glPointParameteri", "glPointParameterfv",
     "glPointParameteriv", "glBindFramebuffer", "glBindFramebufferEXT", "glPixelTransferf", "glPixelTransferi",
     "glPixelMapfv", "glPixelMapuiv", "glPixelMapusv", "glShadeModelEXT",
@@ -102,7 +105,7 @@ def classify(name: str, args: tuple[Any, ...] = ()) -> Effect:
 # glEnable / glDisable capabilities besides the lighting ones, by value
 PIXEL_CAPS: dict[int, str] = {
     0x0BC0: "GL_ALPHA_TEST", 0x0BE2: "GL_BLEND", 0x0BF2: "GL_COLOR_LOGIC_OP", 0x0BF1: "GL_INDEX_LOGIC_OP",
-    0x0B71: "GL_DEPTH_TEST", 0x0B60: "GL_FOG", 0x0B20: "GL_LINE_SMOOTH", 0x0B24: "GL_LINE_STIPPLE",
+    0x0B60: "GL_FOG", 0x0B20: "GL_LINE_SMOOTH", 0x0B24: "GL_LINE_STIPPLE",
     0x0B10: "GL_POINT_SMOOTH", 0x0B41: "GL_POLYGON_SMOOTH", 0x0B42: "GL_POLYGON_STIPPLE",
     0x8037: "GL_POLYGON_OFFSET_FILL", 0x2A02: "GL_POLYGON_OFFSET_LINE", 0x2A01: "GL_POLYGON_OFFSET_POINT",
     0x0C11: "GL_SCISSOR_TEST", 0x0B90: "GL_STENCIL_TEST", 0x0DE0: "GL_TEXTURE_1D", 0x0DE1: "GL_TEXTURE_2D",

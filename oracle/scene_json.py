@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Iterable, Mapping
-from dataclasses import fields
+from dataclasses import fields, is_dataclass
 from typing import Any
 
 import numpy as np
@@ -32,6 +32,12 @@ from oracle.scene import (
     SceneError,
     Vertices,
 )
+
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+"""GL receives every lighting number as a float (the ``f``/``fv`` entry points): a larger one has no value."""
+QUOTE_CHARS = 60
+"""How much of a value a problem quotes: a 100 MB string under an unknown key is not echoed whole."""
+_QUOTE_DEPTH = 6
 
 # GL's spelling of values that the format writes shorter; accepted on reading.
 _ALIASES = {"single_color": "single", "separate_specular_color": "separate_specular"}
@@ -99,6 +105,72 @@ def scene_to_json(scene: Scene) -> dict[str, Any]:
     return out
 
 
+class Quoted(str):
+    """A value already quoted for a message (``quote``): its repr is itself, so a Problem holding it prints it as
+    it is, and the whole of a huge value is never rendered."""
+
+    def __repr__(self) -> str:
+        return str(self)
+
+
+def quote(value: Any, limit: int = QUOTE_CHARS) -> str:
+    """``repr(value)`` cut to about ``limit`` characters, built piece by piece: a huge or deeply nested value is
+    never rendered whole (nor recursed into beyond a few levels). A cut value ends in ``...``."""
+    if isinstance(value, Quoted):  # quoted already
+        return str(value)
+    out: list[str] = []
+    room = [limit]
+
+    def put(text: str) -> bool:
+        """Add text while there is room; False once the quote is full (the caller stops)."""
+        out.append(text[:max(room[0], 0)])
+        room[0] -= len(text)
+        return room[0] >= 0
+
+    def walk(v: Any, depth: int) -> bool:
+        if isinstance(v, Quoted):
+            return put(str(v))
+        if isinstance(v, str):
+            return put(repr(v) if len(v) <= limit else repr(v[:limit + 1]))
+        if not isinstance(v, (list, tuple, dict)):
+            return put(repr(v)[:limit + 1])
+        if depth >= _QUOTE_DEPTH:
+            return put("{...}" if isinstance(v, dict) else "[...]")
+        opening, closing = ("{", "}") if isinstance(v, dict) else ("(", ")") if isinstance(v, tuple) else ("[", "]")
+        if not put(opening):
+            return False
+        pairs = v.items() if isinstance(v, dict) else ((None, x) for x in v)
+        for k, (key, item) in enumerate(pairs):
+            if k and not put(", "):
+                return False
+            if isinstance(v, dict) and not (walk(key, depth + 1) and put(": ")):
+                return False
+            if not walk(item, depth + 1):
+                return False
+        return put(closing)
+
+    whole = walk(value, 0)
+    text = "".join(out)
+    if whole:
+        return text
+    size = f" ({len(value)} characters)" if isinstance(value, str) else \
+        f" ({len(value)} items)" if isinstance(value, (list, tuple, dict)) else ""
+    return text + "..." + size
+
+
+def _quoted(value: Any) -> Any:
+    """A value for a Problem: itself when short, else its quoted excerpt."""
+    if isinstance(value, (bool, int, float, type(None))):
+        return value
+    text = quote(value)
+    return value if len(text) < QUOTE_CHARS and not text.endswith("...") else Quoted(text)
+
+
+def _key(key: Any) -> str:
+    text = str(key)
+    return text if len(text) <= QUOTE_CHARS else f"{text[:QUOTE_CHARS]}...({len(text)} characters)"
+
+
 class _Reader:
     """Reads the JSON form, collecting problems with their paths instead of stopping at the first."""
 
@@ -107,13 +179,14 @@ class _Reader:
 
     def obj(self, path: str, value: Any, allowed: Iterable[str]) -> Mapping[str, Any]:
         if not isinstance(value, Mapping):
-            self.problems.append(Problem(path or "scene", value, "must be a JSON object"))
+            self.problems.append(Problem(path or "scene", _quoted(value), "must be a JSON object"))
             return {}
         allowed = tuple(allowed)
         for key in value:
             if key not in allowed:
-                where = f"{path}.{key}" if path else key
-                self.problems.append(Problem(where, value[key], "is not a known key; known: " + ", ".join(allowed)))
+                where = f"{path}.{_key(key)}" if path else _key(key)
+                self.problems.append(Problem(where, _quoted(value[key]),
+                                             "is not a known key; known: " + ", ".join(allowed)))
         return value
 
     def word(self, value: Any) -> Any:
@@ -146,7 +219,7 @@ def scene_from_json(data: Mapping[str, Any], *, gl_ranges: bool = True, max_ligh
     top = r.obj("", data, _TOP_KEYS)
     version = top.get("version", FORMAT_VERSION)
     if version != FORMAT_VERSION:
-        raise SceneError([Problem("version", version, f"must be {FORMAT_VERSION} (the format this litmus reads)")])
+        raise SceneError([Problem("version", _quoted(version), f"must be {FORMAT_VERSION} (the format this litmus reads)")])
     kwargs: dict[str, Any] = {}
     for key in ("lighting", "normalize", "rescale_normal", "shade_model", "front_face", "primitive"):
         if key in top:
@@ -156,7 +229,7 @@ def scene_from_json(data: Mapping[str, Any], *, gl_ranges: bool = True, max_ligh
             kwargs[key] = tuple(top[key]) if isinstance(top[key], list) else top[key]
     if "lights" in top:
         if not isinstance(top["lights"], list):
-            r.problems.append(Problem("lights", top["lights"], "must be a list of light objects"))
+            r.problems.append(Problem("lights", _quoted(top["lights"]), "must be a list of light objects"))
         else:
             lights = []
             for k, raw in enumerate(top["lights"]):
@@ -164,7 +237,7 @@ def scene_from_json(data: Mapping[str, Any], *, gl_ranges: bool = True, max_ligh
                 try:
                     lights.append(Light(**lk))
                 except TypeError as exc:  # pragma: no cover - guarded by obj()
-                    r.problems.append(Problem(f"lights[{k}]", raw, str(exc)))
+                    r.problems.append(Problem(f"lights[{k}]", _quoted(raw), str(exc)))
             kwargs["lights"] = tuple(lights)
     if "light_model" in top:
         kwargs["light_model"] = LightModel(**r.dataclass("light_model", LightModel, top["light_model"]))
@@ -179,7 +252,7 @@ def scene_from_json(data: Mapping[str, Any], *, gl_ranges: bool = True, max_ligh
         if "history" in cm_kwargs:
             raw = cm_kwargs["history"]
             if not isinstance(raw, tuple):
-                r.problems.append(Problem("color_material.history", raw, "must be a list of {face, mode, color}"))
+                r.problems.append(Problem("color_material.history", _quoted(raw), "must be a list of {face, mode, color}"))
                 raw = ()
             cm_kwargs["history"] = tuple(
                 ColorMaterialStage(**r.dataclass(f"color_material.history[{k}]", ColorMaterialStage, stage))
@@ -194,9 +267,58 @@ def scene_from_json(data: Mapping[str, Any], *, gl_ranges: bool = True, max_ligh
     if r.problems:
         raise SceneError(r.problems)
     scene = Scene(**kwargs)  # raises SceneError with the structure problems
+    beyond = float32_problems(scene)
+    if beyond:
+        raise SceneError(beyond)
     if gl_ranges:
         check_gl_ranges(scene, max_lights)
     return scene
+
+
+_NOT_FLOATS = ("index", "viewport")
+
+
+def _float32_fields(path: str, obj: Any, out: list[Problem]) -> None:
+    for f in fields(obj):
+        value = getattr(obj, f.name)
+        where = f"{path}.{f.name}" if path else f.name
+        if f.name in _NOT_FLOATS or isinstance(value, (bool, str)) or value is None:
+            continue
+        if is_dataclass(value):
+            _float32_fields(where, value, out)
+        elif isinstance(value, tuple) and value and is_dataclass(value[0]):
+            for k, item in enumerate(value):
+                _float32_fields(f"{where}[{k}]", item, out)
+        elif isinstance(value, tuple):
+            out += [Problem(f"{where}[{k}]", x, _BEYOND) for k, x in enumerate(value) if abs(x) > FLOAT32_MAX]
+        elif isinstance(value, (int, float)) and abs(value) > FLOAT32_MAX:
+            out.append(Problem(where, value, _BEYOND))
+
+
+_BEYOND = f"is beyond float32's range (|x| <= {FLOAT32_MAX:.8g}): GL receives every lighting number as a float"
+
+
+def float32_problems(scene: Scene) -> list[Problem]:
+    """Numbers the scene holds that no float32 can: GL would receive an infinity (the format's rules have
+    already made every number finite in float64). The lights are numbered as the file lists them."""
+    out: list[Problem] = []
+    for name in ("lights", "light_model", "material", "color_material", "modelview", "projection"):
+        value = getattr(scene, name)
+        if isinstance(value, tuple) and value and is_dataclass(value[0]):
+            for k, item in enumerate(value):
+                _float32_fields(f"{name}[{k}]", item, out)
+        elif is_dataclass(value):
+            _float32_fields(name, value, out)
+        else:
+            out += [Problem(f"{name}[{k}]", x, _BEYOND) for k, x in enumerate(value) if abs(x) > FLOAT32_MAX]
+    v = scene.vertices
+    for name in ("position", "normal", "color"):
+        arr = getattr(v, name)
+        over = np.abs(arr) > FLOAT32_MAX
+        if len(arr) and over.any():
+            i, j = np.argwhere(over)[0]
+            out.append(Problem(f"vertices.{name}[{i}][{j}]", float(arr[i, j]), _BEYOND))
+    return out
 
 
 def json_text(data: Any) -> str:

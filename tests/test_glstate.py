@@ -453,7 +453,7 @@ def test_capabilities_and_modes() -> None:
              c("glFrontFace", "GL_CW"), c("glEnable", "GL_CULL_FACE"), c("glCullFace", "GL_FRONT"),
              c("glEnable", "GL_LIGHT3"), c("glEnable", "0x4008"), c("glShadeModel", "GL_CW"),
              c("glFrontFace", "GL_FRONT"), c("glCullFace", "GL_CW"),  # 7..10: GL_INVALID_ENUM
-             c("glEnable", "0x0B71"),  # 11: GL_DEPTH_TEST: pixels only
+             c("glEnable", "0x0B71"),  # 11: GL_DEPTH_TEST: pixels only (and the depth buffer was never cleared)
              *POINT, c("glDisable", "0x0B71"), *POINT, c("glEnable", "0x1234"), *POINT,
              c("glDisable", "0x1234"), *POINT)
     assert errs(ex) == [(k, "GL_INVALID_ENUM") for k in range(7, 11)]
@@ -461,10 +461,81 @@ def test_capabilities_and_modes() -> None:
     s = d.scene
     assert (s.normalize, s.rescale_normal, s.shade_model, s.front_face, d.cull) == (True, True, "flat", "cw", "front")
     assert [li.index for li in s.lights if li.enabled] == [3]
-    assert d.pixel_not_judged == "GL_DEPTH_TEST enabled at call 11" and d.vertex_not_judged == ""
-    assert ex.draws[1].pixel_not_judged == ""
+    assert d.pixel_not_judged == "GL_DEPTH_TEST enabled at call 11: no glClear of the depth buffer since the " \
+        "stream's start (its contents are undefined)" and d.vertex_not_judged == "" and d.depth == "less"
+    assert ex.draws[1].pixel_not_judged == "" and ex.draws[1].depth is None
     for draw in ex.draws[2:]:  # an unknown capability, once touched, makes every later draw unjudged
         assert "glEnable(0x1234) at call 19" in draw.vertex_not_judged and draw.pixel_not_judged
+
+
+# ----------------------------------------------------------------------------------------------------------
+# the depth buffer (glstate_depth: 4.1.6, 4.2)
+
+DEPTH = c("glEnable", "GL_DEPTH_TEST")
+CLEAR = c("glClear", "GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT")
+
+
+def test_draws_under_the_depth_test_are_predictable_after_a_clear_to_one() -> None:
+    ex = run(DEPTH, CLEAR, *POINT,  # 2..4: less, cleared: judged
+             c("glDepthFunc", "GL_LEQUAL"), *POINT,  # 6..8
+             c("glDepthFunc", "GL_GREATER"), *POINT,  # 10..12
+             c("glDepthFunc", "GL_LESS"), c("glDepthMask", 0), *POINT,  # 15..17: not written
+             c("glDepthMask", 1), c("glDepthRange", 0.0, 0.5), *POINT,  # 20..22
+             c("glDepthRange", 0.0, 1.0), *POINT,  # 24..26: judged again
+             c("glDisable", "GL_DEPTH_TEST"), *POINT)  # 28..30: no test
+    assert [d.depth for d in ex.draws] == ["less", "lequal", "greater", "less", "less", "less", None]
+    assert [d.pixel_not_judged == "" for d in ex.draws] == [True, True, False, False, False, True, True]
+    assert ex.draws[2].pixel_not_judged == "GL_DEPTH_TEST enabled at call 0 with glDepthFunc(GL_GREATER) at call 9: " \
+        "litmus predicts GL_LESS and GL_LEQUAL only"
+    assert "glDepthMask(GL_FALSE) at call 14" in ex.draws[3].pixel_not_judged
+    assert "glDepthRange(0, 0.5) at call 19: litmus predicts the default range [0, 1] only" in \
+        ex.draws[4].pixel_not_judged
+    assert all(d.vertex_not_judged == "" for d in ex.draws)
+    assert ex.draws[0].provenance["GL_DEPTH_TEST"] == 0 and ex.draws[0].provenance["depth buffer"] == 1
+
+
+def test_what_a_depth_clear_leaves_in_the_buffer() -> None:
+    ex = run(DEPTH, *POINT,  # 1..3: never cleared
+             c("glDepthMask", 0), CLEAR, c("glDepthMask", 1), *POINT,  # 4..8: a masked clear clears nothing
+             c("glClearDepth", 0.5), CLEAR, *POINT,  # 9..12: cleared to 0.5
+             c("glClearDepth", 7.0), CLEAR, *POINT,  # 13..16: clamped to 1: predictable
+             c("glEnable", "0x0C11"), c("glClear", "GL_DEPTH_BUFFER_BIT"), c("glDisable", "0x0C11"),
+             *POINT,  # 17..22: under the scissor test: part of the buffer
+             c("glClearDepthf", 1.0), CLEAR, *POINT,  # 23..26: a value litmus does not model
+             c("glClearDepth", 1.0), CLEAR, *POINT,  # 27..30
+             c("glXSwapBuffers"), *POINT,  # 31..34: a frame boundary
+             c("glClear", "GL_DEPTH_BUFFER_BIT"), *POINT)  # 35..38
+    why = [d.pixel_not_judged for d in ex.draws]
+    assert "no glClear of the depth buffer since the stream's start" in why[0]
+    assert why[1] == why[0]
+    assert "glClear at call 11 cleared the depth buffer to 0.5, not 1" in why[2]
+    assert why[3] == ""
+    assert why[4] == "GL_DEPTH_TEST enabled at call 0: glClear at call 21 cleared only the scissor box of the " \
+        "depth buffer (GL_SCISSOR_TEST enabled at call 20)"
+    assert "glClear at call 27 cleared the depth buffer to a value litmus does not know (glClearDepthf at call 26" \
+        in why[5]
+    assert why[6] == ""
+    assert "no glClear of the depth buffer since glXSwapBuffers at call 36 ended the frame" in why[7]
+    assert why[8] == ""
+    assert [d.depth_epoch for d in ex.draws] == [0, 0, 1, 2, 3, 4, 5, 5, 6]
+    assert [d.color_epoch for d in ex.draws] == [0, 1, 2, 3, 3, 4, 5, 6, 6]  # a masked depth clear clears colour
+    assert ex.unmodelled == [(26, "glClearDepthf"), (36, "glXSwapBuffers")]
+
+
+def test_depth_errors_queries_and_lists() -> None:
+    ex = run(c("glDepthFunc", "GL_LIGHT0"), c("glClear", 0x4108), c("glClear", "GL_LIGHT1"),  # 0..2: errors
+             c("glDepthRange", -1.0, 2.0), c("glClearDepth", -0.5), c("glDepthFunc", "GL_ALWAYS"),
+             c("glDepthMask", 0), DEPTH,
+             *(c("glGetFloatv", n) for n in ("GL_DEPTH_FUNC", "GL_DEPTH_RANGE", "GL_DEPTH_CLEAR_VALUE",
+                                             "GL_DEPTH_WRITEMASK", "GL_DEPTH_TEST")),  # 8..12
+             c("glNewList", 1, "GL_COMPILE"), c("glClear", "GL_DEPTH_BUFFER_BIT"), c("glEndList"),  # 13..15
+             c("glDepthMask", 1), c("glDepthFunc", "GL_LESS"), c("glClearDepth", 1.0),
+             *POINT,  # 16..21: the list is not run yet
+             c("glCallList", 1), *POINT)  # 22..25
+    assert errs(ex) == [(0, "GL_INVALID_ENUM"), (1, "GL_INVALID_VALUE"), (2, "GL_INVALID_VALUE")]
+    assert [q.value for q in ex.queries] == [(0x0207,), (0.0, 1.0), (0.0,), (0.0,), (1.0,)]
+    assert "since the stream's start" in ex.draws[0].pixel_not_judged and ex.draws[1].pixel_not_judged == ""
+    assert ex.draws[1].depth_epoch == 1 and ex.draws[1].provenance["depth buffer"] == 22
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -527,7 +598,8 @@ def test_glGetError_returns_the_first_error_and_a_multi_flag_GL_the_others() -> 
 
 
 def test_an_unmodelled_call_makes_the_next_glGetError_undefined() -> None:
-    ex = run(c("glFooBar", 1), E, E, c("glGetFloatv", "0x0B70"), E)  # GL_DEPTH_RANGE: a query litmus does not model
+    ex = run(c("glFooBar", 1), E, E, c("glGetFloatv", "0x0B25"), E)  # GL_LINE_STIPPLE_PATTERN: a query litmus does
+    # not model
     assert [q.defined for q in ex.queries] == [False, True, False, False]
     assert ex.unmodelled == [(0, "glFooBar")]
 
@@ -549,7 +621,7 @@ def test_modelled_float_queries() -> None:
 
 
 def test_unmodelled_calls_mark_what_they_may_affect() -> None:
-    ex = run(c("glClear", 0x4000), c("glXSwapBuffers"), *POINT,  # 2..4: harmless: judged
+    ex = run(c("glClearStencil", 0), c("glXSwapBuffers"), *POINT,  # 2..4: harmless: judged
              c("glLineWidth", 2.0), *POINT,  # 6..8: a line width does not reach points
              c("glBegin", "GL_LINES"), c("glVertex2f", 0, 0), c("glVertex2f", 1, 0), c("glEnd"),  # 9..12: lines: yes
              c("glLineWidth", 1.0), c("glBegin", "GL_LINES"), c("glVertex2f", 0, 0), c("glVertex2f", 1, 0),
@@ -562,7 +634,7 @@ def test_unmodelled_calls_mark_what_they_may_affect() -> None:
                       (False, False)]
     assert ex.draws[2].pixel_not_judged == "glLineWidth at call 5 applies to lines"
     assert ex.draws[6].vertex_not_judged.startswith("glSecondaryColor3f at call 26: litmus does not model it")
-    assert [name for _, name in ex.unmodelled] == ["glClear", "glXSwapBuffers", "glLineWidth", "glLineWidth",
+    assert [name for _, name in ex.unmodelled] == ["glClearStencil", "glXSwapBuffers", "glLineWidth", "glLineWidth",
                                                    "glColorMask", "glBlendFunc", "glSecondaryColor3f"]
 
 
