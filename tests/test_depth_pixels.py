@@ -3,19 +3,15 @@ of triangle strips (front and back faces overlap everywhere), two overlapping qu
 and colour clears between draws; what the state machine says of the depth state (glstate_depth) and what Mesa
 says of the same calls (their errors and queries); the frame prediction's rules on hand-made frames.
 
-The calls probe's framebuffer objects have a colour renderbuffer only, and GL 2.1 4.1.6 says that without a depth
-buffer "it is as if the depth test always passes": Mesa then draws in call order. ``DepthBufferedMesa`` is
-osmesa-llvmpipe with a 24-bit depth renderbuffer on each of those framebuffers (what the probe itself should
-have); ``test_the_probes_framebuffer_has_no_depth_buffer`` shows the difference on the plain backend.
+The calls probe's framebuffer objects carry a 24-bit depth renderbuffer (conformance/backends/glrun.py): without
+one, GL 2.1 4.1.6 says "it is as if the depth test always passes", and Mesa would draw in call order.
 """
 
 from __future__ import annotations
 
 import math
-import os
 import time
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 import pytest
@@ -34,63 +30,9 @@ SIZE = 128
 CLEAR = call("glClear", "GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT")
 
 
-class _DepthFramebuffers:
-    """glrun's framebuffer objects by (format, width, height), each with a GL_DEPTH_COMPONENT24 renderbuffer."""
-
-    def __init__(self) -> None:
-        self.cache: dict[tuple[int, int, int], tuple[int, int, int] | None] = {}
-
-    def bind(self, fmt: int, width: int, height: int) -> bool:
-        from OpenGL import GL
-
-        key = (fmt, width, height)
-        if key not in self.cache:
-            fbo, color, depth = int(GL.glGenFramebuffers(1)), int(GL.glGenRenderbuffers(1)), \
-                int(GL.glGenRenderbuffers(1))
-            GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
-            for rb, internal, attachment in ((color, fmt, GL.GL_COLOR_ATTACHMENT0),
-                                             (depth, GL.GL_DEPTH_COMPONENT24, GL.GL_DEPTH_ATTACHMENT)):
-                GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rb)
-                GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, internal, width, height)
-                GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, attachment, GL.GL_RENDERBUFFER, rb)
-            complete = GL.glCheckFramebufferStatus(GL.GL_FRAMEBUFFER) == GL.GL_FRAMEBUFFER_COMPLETE
-            while GL.glGetError():
-                pass
-            self.cache[key] = (fbo, color, depth) if complete else None
-        entry = self.cache[key]
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, entry[0] if entry else 0)
-        return entry is not None
-
-    def release(self) -> None:
-        from OpenGL import GL
-
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
-        for entry in self.cache.values():
-            if entry:
-                GL.glDeleteFramebuffers(1, [entry[0]])
-                GL.glDeleteRenderbuffers(2, list(entry[1:]))
-        self.cache.clear()
-
-
-class DepthBufferedMesa:
-    """osmesa-llvmpipe, its image framebuffers with a depth buffer (built in the backend's worker process)."""
-
-    def __init__(self, name: str = "osmesa-llvmpipe+depth"):
-        os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")  # before OpenGL is imported
-        os.environ.setdefault("GALLIUM_DRIVER", "llvmpipe")
-        from conformance.backends.glrun import GLBackend
-        from conformance.backends.osmesa import OSMesaContext
-
-        self.gl = GLBackend(OSMesaContext(name), name)
-        self.gl.fbos = _DepthFramebuffers()
-
-    def __getattr__(self, name: str) -> Any:  # feedback, point_probe, image, calls, describe, close ...
-        return getattr(self.gl, name)
-
-
 @pytest.fixture(scope="module")
 def mesa():
-    with open_backend("tests.test_depth_pixels:DepthBufferedMesa", timeout_s=60) as backend:
+    with open_backend("osmesa-llvmpipe", timeout_s=60) as backend:
         yield backend
 
 
@@ -261,17 +203,6 @@ def test_depth_state_errors_and_queries_agree_with_mesa(mesa) -> None:
     j = judge_stream(stream, execution, result)
     assert j.status == Status.PASS and len(j.queries) == 5 and all(q["status"] == "pass" for q in j.queries), j.detail
     assert [e["call"] for e in j.errors] == [0, 1, 14]  # inside glBegin/glEnd: read after the glEnd
-
-
-def test_the_probes_framebuffer_has_no_depth_buffer() -> None:
-    """On the plain backend GL_DEPTH_TEST changes nothing (4.1.6: no depth buffer, the test always passes): the
-    quad drawn last covers the overlap. The calls probe's framebuffers need a depth attachment."""
-    calls = [*setup(lit=False, frustum=False), call("glEnable", "GL_DEPTH_TEST"), CLEAR, *NEAR, *FAR]
-    with open_backend("osmesa-llvmpipe", timeout_s=30) as plain:
-        _, execution, result = probe(plain, calls)
-    rows, cols = overlap_pixels()
-    assert np.all(result.image[rows, cols, 0] == 1.0)  # red, the far quad: drawn last, not tested
-    assert judge_stream_pixels(execution, result.image).status == Status.FAIL
 
 
 # ----------------------------------------------------------------------------------------------------------

@@ -22,7 +22,7 @@ from conformance.trace import dump, frames
 from conformance.trace.draws import frame_draws, summary
 from conformance.trace_check import TraceRun
 from conformance.vocabulary import VERTEX_PROBES
-from oracle.calls import Call, CallStream, call, enum_value
+from oracle.calls import Call, CallStream, call
 from oracle.glstate import execute
 from oracle.scene_json import scene_to_json
 from tests.browser import Element, parse
@@ -118,14 +118,13 @@ def test_a_display_lists_draws_cite_the_glcalllist(checked):
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_the_depth_tested_frames_say_why_their_pixels_are_not_judged(checked, name):
+def test_the_depth_tested_frames_pixels_are_judged_and_pass(checked, name):
+    """Closed meshes under GL_DEPTH_TEST (cleared every frame): each pixel's winning triangle is judged."""
     (trace,) = checked.of("trace", trace=name)
-    stream = dump.whole(Path(trace["trace_file"]))
-    enable = next(n for n, c in zip(stream.meta["call_numbers"], stream.calls, strict=True)
-                  if c.name == "glEnable" and enum_value(c.args[0]) == 0x0B71)  # GL_DEPTH_TEST, by apitrace's number
     for f in trace["frames"]:
         (case,) = checked.of("case", trace=name, frame=f["frame"], probe="image")
-        assert case["status"] == "unsupported" and f"GL_DEPTH_TEST enabled at call {enable}" in case["detail"]
+        assert case["status"] == "pass" and case["vertices"] > 100, case["detail"]
+        assert case["worst_ratio"] < 1.0
         assert case["call_number"] == f["last_call_number"] and "glretrace on Mesa" in case["pixel_source"]
         assert (checked.report / case["snapshot"]).is_file()
 

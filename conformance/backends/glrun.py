@@ -161,25 +161,29 @@ def query_state(scene: Scene, max_lights: int) -> dict[str, Any]:
 
 
 class _Framebuffers:
-    """Framebuffer objects by (internal format, width, height), so that 8-bit readback never meets RGB565."""
+    """Framebuffer objects by (colour format, width, height), so that 8-bit readback never meets RGB565; each
+    with a GL_DEPTH_COMPONENT24 renderbuffer, so that a depth test has a buffer to test against (without one
+    it always passes, GL 2.1 4.1.6)."""
 
     def __init__(self) -> None:
-        self.cache: dict[tuple[int, int, int], tuple[int, int] | None] = {}
+        self.cache: dict[tuple[int, int, int], tuple[int, int, int] | None] = {}
 
     def bind(self, fmt: int, width: int, height: int) -> bool:
         key = (fmt, width, height)
         if key not in self.cache:
             if len(self.cache) > 8:
                 self.release()
-            fbo = int(GL.glGenFramebuffers(1))
-            rb = int(GL.glGenRenderbuffers(1))
+            fbo, color, depth = int(GL.glGenFramebuffers(1)), int(GL.glGenRenderbuffers(1)), \
+                int(GL.glGenRenderbuffers(1))
             GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
-            GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rb)
-            GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, fmt, width, height)
-            GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_RENDERBUFFER, rb)
+            for rb, internal, attachment in ((color, fmt, GL.GL_COLOR_ATTACHMENT0),
+                                             (depth, GL.GL_DEPTH_COMPONENT24, GL.GL_DEPTH_ATTACHMENT)):
+                GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rb)
+                GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, internal, width, height)
+                GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, attachment, GL.GL_RENDERBUFFER, rb)
             complete = GL.glCheckFramebufferStatus(GL.GL_FRAMEBUFFER) == GL.GL_FRAMEBUFFER_COMPLETE
             _errors()
-            self.cache[key] = (fbo, rb) if complete else None
+            self.cache[key] = (fbo, color, depth) if complete else None
         entry = self.cache[key]
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, entry[0] if entry else 0)
         return entry is not None
@@ -189,7 +193,7 @@ class _Framebuffers:
         for entry in self.cache.values():
             if entry:
                 GL.glDeleteFramebuffers(1, [entry[0]])
-                GL.glDeleteRenderbuffers(1, [entry[1]])
+                GL.glDeleteRenderbuffers(2, [entry[1], entry[2]])
         self.cache.clear()
 
 

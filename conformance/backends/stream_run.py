@@ -478,7 +478,8 @@ def _image_pass(backend: Any, stream: CallStream, executor: type[StreamExecutor]
         if not backend.fbos.bind(fmt, width, height):
             return None
         GL_1_0.glClearColor(0.0, 0.0, 0.0, 0.0)
-        GL_1_0.glClear(GL.GL_COLOR_BUFFER_BIT)
+        GL_1_0.glClearDepth(1.0)
+        GL_1_0.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
         ex = executor(stream, feedback=False)
         ex.run()
         ex.finish()
