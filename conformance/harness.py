@@ -125,6 +125,19 @@ class Session:
             self.crashes[probe] = self.crashes.get(probe, 0) + 1
         return result
 
+    def execute(self, stream: CallStream) -> Any:
+        """The oracle's state machine on a stream, with the backend's own implementation limits (GL_MAX_LIGHTS,
+        the matrix stack depths: GL 2.1 sets only their minimums, table 6.42)."""
+        from oracle.glstate import execute
+
+        return execute(stream, **self.limits())
+
+    def limits(self) -> dict[str, int]:
+        backend = self.backend
+        info = backend.describe() if backend is not None else {}
+        return {key: int(info[key]) for key in ("max_lights", "max_modelview_depth", "max_projection_depth")
+                if isinstance(info.get(key), int)}
+
     def save_images(self, judgement: PixelJudgement, observed: np.ndarray) -> dict[str, str]:
         """Expected, observed, |difference| / limit and the judged mask as PNGs beside the results."""
         if self.recorder.path is None:
@@ -266,9 +279,7 @@ class Check:
         """Run a call stream on the backend (the "calls" probe), judge every draw, query and GL error against
         the oracle's state machine, and the pixels when ``image``; record; raise AssertionError on failure."""
         __tracebackhide__ = True
-        from oracle.glstate import execute
-
-        execution = execute(stream)
+        execution = self.session.execute(stream)
         size = stream_image_size(execution) if image and "image" in self.session.probes else None
         result = self.session.run_probe(STREAM_PROBE, stream, size=size)
 
@@ -276,7 +287,8 @@ class Check:
             return recognise(draw.scene, sub, judgement, self.session.expectations, feature=self.feature,
                              test=self.test, shading=shading)
 
-        judgement = judge_stream(stream, execution, result, second_look, self.session.expectations.error_models)
+        judgement = judge_stream(stream, execution, result, second_look, self.session.expectations.error_models,
+                                 self.session.limits())
         if judgement.status == Status.KNOWN:
             self._count_known(judgement)
         _target(judgement)
@@ -289,14 +301,14 @@ class Check:
     def _replay_stream(self, deviation: Deviation) -> None:
         """A state-machine deviation's minimal stream: known is as expected, a pass against GL 2.1 is fixed."""
         __tracebackhide__ = True
-        from oracle.glstate import execute
 
         stream = deviation.stream
         assert stream is not None
-        execution = execute(stream)
+        execution = self.session.execute(stream)
         result = self.session.run_probe(STREAM_PROBE, stream, size=None)
         exact = judge_stream(stream, execution, result)
-        judgement = judge_stream(stream, execution, result, None, self.session.expectations.error_models)
+        judgement = judge_stream(stream, execution, result, None, self.session.expectations.error_models,
+                                 self.session.limits())
         fixed = exact.status <= Status.AMBIGUOUS
         if fixed:
             source = self.session.expectations.source or "the expectations"

@@ -25,9 +25,12 @@ SHRINK_SECONDS = {"dev": 30, "ci": 30, "thorough": 300, "calibrate": 60}
 
 
 def _register_profiles() -> None:
-    from hypothesis import HealthCheck, settings
+    from hypothesis import HealthCheck, Phase, settings
 
-    common: dict[str, Any] = {"deadline": None, "print_blob": True,
+    # no explain phase: on a failure it replays variations of the minimal example to point at source lines,
+    # each one a GL round trip, for an explanation the report does not use
+    phases = [Phase.explicit, Phase.reuse, Phase.generate, Phase.target, Phase.shrink]
+    common: dict[str, Any] = {"deadline": None, "print_blob": True, "phases": phases,
                               "suppress_health_check": [HealthCheck.too_slow, HealthCheck.data_too_large,
                                                         HealthCheck.function_scoped_fixture,
                                                         HealthCheck.filter_too_much]}

@@ -109,6 +109,14 @@ def _judge_draws(execution: Execution, result: Any, second_look: DrawJudge | Non
             out.draws.append(entry)
             continue
         sub = _draw_rows(d, result, np.flatnonzero(draw_of == d.ordinal))
+        missing = _missing_points(d, sub)
+        if missing:
+            out.problems.append(f"draw {d.ordinal} (call {d.call}): GL returned nothing for point(s) "
+                                f"{missing[:8]} inside the clip volume")
+        if len(sub.vertex_index) == 0:  # nothing came back to judge: no shading needed
+            entry.update(status="pass", observed=0, failed=0, worst_ratio=0.0, mismatches=[])
+            out.draws.append(entry)
+            continue
         shading = draw_shading(d)
         j = judge_vertices(d.scene, sub, shading)
         if j.status >= Status.FAIL and second_look is not None:
@@ -120,6 +128,18 @@ def _judge_draws(execution: Execution, result: Any, second_look: DrawJudge | Non
         out.draws.append(entry)
         judged.append(j)
     return judged
+
+
+def _missing_points(draw: Draw, sub: Any) -> list[int]:
+    """The vertices of a GL_POINTS draw safely inside the clip volume that GL returned nothing for (a point is
+    never culled, and one inside the volume is never clipped: GL 2.1 2.12, 5.3)."""
+    if draw.primitive != "points" or len(draw.scene.vertices) == 0:
+        return []
+    clip = clip_coordinates(draw.scene)
+    w = clip[:, 3]
+    inside = (w > 0) & np.all(np.abs(clip[:, :3]) < 0.99 * w[:, None], axis=1)
+    seen = set(np.asarray(sub.vertex_index, dtype=np.int64).tolist())
+    return [int(i) for i in np.flatnonzero(inside) if int(i) not in seen]
 
 
 def _judge_queries(execution: Execution, result: Any, out: StreamJudgement) -> None:
@@ -224,9 +244,11 @@ def _index(exact: list[dict[str, Any]], model: list[dict[str, Any]]) -> list[str
 
 
 def judge_stream(stream: CallStream, execution: Execution, result: Any, second_look: DrawJudge | None = None,
-                 error_models: dict[str, StreamDeviation] | None = None) -> StreamJudgement:
+                 error_models: dict[str, StreamDeviation] | None = None,
+                 limits: dict[str, int] | None = None) -> StreamJudgement:
     """The verdict on one stream's "calls" probe result against the oracle's execution of it; a failure is
-    judged again under each known state-machine deviation (``error_models``): known if one explains it."""
+    judged again under each known state-machine deviation (``error_models``): known if one explains it.
+    ``limits``: the backend's GL_MAX_LIGHTS and stack depths, for the state machine's runs of the models."""
     exact = _judge_stream(stream, execution, result, second_look, error_models)
     if exact.status < Status.FAIL or not error_models:
         return exact
@@ -235,7 +257,8 @@ def judge_stream(stream: CallStream, execution: Execution, result: Any, second_l
     for name, model in error_models.items():
         if model.rewrite is None:
             continue
-        again = _judge_stream(stream, execute(model.rewrite(stream)), result, second_look, error_models)
+        again = _judge_stream(stream, execute(model.rewrite(stream), **(limits or {})), result, second_look,
+                              error_models)
         if again.status < Status.FAIL:
             again.status, again.exact_status = Status.KNOWN, exact.status.label
             again.known = tuple(sorted({*again.known, name}))

@@ -50,10 +50,7 @@ class StreamMachine(RuleBasedStateMachine):
     def __init__(self) -> None:
         super().__init__()
         self.calls: list[Call] = []
-        self.inside = False  # between glBegin and glEnd
-        self.vertices = 0
         self.compiling: int | None = None  # the list being compiled
-        self.lists: set[int] = set()
         self.depth = {"GL_MODELVIEW": 0, "GL_PROJECTION": 0}
         self.mode = "GL_MODELVIEW"
 
@@ -71,19 +68,19 @@ class StreamMachine(RuleBasedStateMachine):
 
     # -- lighting state ----------------------------------------------------------------------------------
 
-    @precondition(lambda self: self.room() and not self.inside)
+    @precondition(lambda self: self.room())
     @rule(light=st.sampled_from(LIGHTS), pname=st.sampled_from(("GL_AMBIENT", "GL_DIFFUSE", "GL_SPECULAR")),
           value=colors)
     def light_color(self, light: int, pname: str, value: tuple) -> None:
         self.emit("glLightfv", f"GL_LIGHT{light}", pname, value)
 
-    @precondition(lambda self: self.room() and not self.inside)
+    @precondition(lambda self: self.room())
     @rule(light=st.sampled_from(LIGHTS), xyz=points, w=st.sampled_from((0.0, 1.0)))
     def light_position(self, light: int, xyz: tuple, w: float) -> None:
         x, y, z = xyz
         self.emit("glLightfv", f"GL_LIGHT{light}", "GL_POSITION", (x, y, abs(z) + 1.0, w))
 
-    @precondition(lambda self: self.room() and not self.inside)
+    @precondition(lambda self: self.room())
     @rule(light=st.sampled_from(LIGHTS), pname=st.sampled_from(("GL_SPOT_EXPONENT", "GL_SPOT_CUTOFF",
                                                                  "GL_LINEAR_ATTENUATION")),
           value=st.sampled_from((0.0, 2.0, 45.0, 180.0, 130.0, -1.0)))
@@ -94,7 +91,7 @@ class StreamMachine(RuleBasedStateMachine):
     @precondition(lambda self: self.room() and "order" in self.groups)
     @rule(face=st.sampled_from(FACES), pname=st.sampled_from(MATERIAL_COLORS), value=colors)
     def material(self, face: str, pname: str, value: tuple) -> None:
-        """Anywhere, Begin/End included: a new lighting state for the vertices after it."""
+        """Outside Begin/End (inside: the immediate rule)."""
         self.emit("glMaterialfv", face, pname, value)
 
     @precondition(lambda self: self.room() and "order" in self.groups)
@@ -115,17 +112,16 @@ class StreamMachine(RuleBasedStateMachine):
     @precondition(lambda self: self.room() and "order" in self.groups)
     @rule(face=st.sampled_from(FACES), mode=st.sampled_from(CM_MODES))
     def color_material(self, face: str, mode: str) -> None:
-        """Inside Begin/End too: GL_INVALID_OPERATION there."""
         self.emit("glColorMaterial", face, mode)
 
-    @precondition(lambda self: self.room() and not self.inside)
+    @precondition(lambda self: self.room())
     @rule(cap=st.sampled_from(CAPS), on=st.booleans())
     def enable(self, cap: str, on: bool) -> None:
         if cap in ("GL_COLOR_MATERIAL", "GL_CULL_FACE") and "order" not in self.groups:
             return
         self.emit("glEnable" if on else "glDisable", cap)
 
-    @precondition(lambda self: self.room() and not self.inside and "order" in self.groups)
+    @precondition(lambda self: self.room() and "order" in self.groups)
     @rule(two_side=st.booleans(), local=st.booleans(), separate=st.booleans(), ambient=colors)
     def light_model(self, two_side: bool, local: bool, separate: bool, ambient: tuple) -> None:
         self.emit("glLightModeli", "GL_LIGHT_MODEL_TWO_SIDE", int(two_side))
@@ -136,16 +132,17 @@ class StreamMachine(RuleBasedStateMachine):
 
     # -- matrices ----------------------------------------------------------------------------------------
 
-    @precondition(lambda self: self.room() and not self.inside and "matrices" in self.groups)
+    @precondition(lambda self: self.room() and "matrices" in self.groups)
     @rule(mode=st.sampled_from(("GL_MODELVIEW", "GL_PROJECTION")))
     def matrix_mode(self, mode: str) -> None:
         self.emit("glMatrixMode", mode)
         self.mode = mode
 
-    @precondition(lambda self: self.room() and not self.inside and "matrices" in self.groups)
+    @precondition(lambda self: self.room() and "matrices" in self.groups)
     @rule(push=st.booleans())
     def push_pop(self, push: bool) -> None:
-        """Kept within the depths GL guarantees; one pop too many is GL_STACK_UNDERFLOW."""
+        """Kept within the depths GL guarantees (the state machine takes the backend's own limits too, so a
+        stream that shrinking made deeper is still judged right); one pop too many is GL_STACK_UNDERFLOW."""
         if push and self.depth[self.mode] < MAX_DEPTH:
             self.emit("glPushMatrix")
             self.depth[self.mode] += 1
@@ -153,7 +150,7 @@ class StreamMachine(RuleBasedStateMachine):
             self.emit("glPopMatrix")
             self.depth[self.mode] = max(0, self.depth[self.mode] - 1)
 
-    @precondition(lambda self: self.room() and not self.inside and "matrices" in self.groups)
+    @precondition(lambda self: self.room() and "matrices" in self.groups)
     @rule(angle=angles, axis=normals, shift=points, kind=st.sampled_from(("rotate", "translate", "scale",
                                                                           "identity")))
     def transform(self, angle: float, axis: tuple, shift: tuple, kind: str) -> None:
@@ -168,28 +165,37 @@ class StreamMachine(RuleBasedStateMachine):
 
     # -- drawing -----------------------------------------------------------------------------------------
 
-    @precondition(lambda self: self.room() and not self.inside)
-    @rule(primitive=st.sampled_from(PRIMITIVES))
-    def begin(self, primitive: str) -> None:
-        if "immediate" not in self.groups and "order" not in self.groups and "lists" not in self.groups:
-            return
+    @precondition(lambda self: self.room() and self.groups & {"immediate", "order", "lists"})
+    @rule(primitive=st.sampled_from(PRIMITIVES), items=st.lists(st.one_of(
+        st.tuples(st.just("vertex"), points), st.tuples(st.just("color"), colors),
+        st.tuples(st.just("normal"), normals), st.tuples(st.just("material"), st.sampled_from(FACES), colors),
+        st.tuples(st.just("illegal"), st.sampled_from(("glColorMaterial", "glLightf", "glShininess129")))),
+        max_size=8))
+    def immediate(self, primitive: str, items: list) -> None:
+        """One glBegin ... glEnd as one rule (so that shrinking removes it whole): vertices with glColor,
+        glNormal and glMaterial between them, and now and then a call GL must reject there."""
         self.emit("glBegin", primitive)
-        self.inside = True
-        self.vertices = 0
-
-    @precondition(lambda self: self.room() and self.inside)
-    @rule(position=points)
-    def vertex(self, position: tuple) -> None:
-        self.emit("glVertex3f", *position)
-        self.vertices += 1
-
-    @precondition(lambda self: self.inside)
-    @rule()
-    def end(self) -> None:
+        for item in items:
+            kind = item[0]
+            if kind == "vertex":
+                self.emit("glVertex3f", *item[1])
+            elif kind == "color":
+                self.emit("glColor4f", *item[1])
+            elif kind == "normal":
+                self.emit("glNormal3f", *item[1])
+            elif "order" not in self.groups:
+                continue
+            elif kind == "material":
+                self.emit("glMaterialfv", item[1], "GL_DIFFUSE", item[2])
+            elif item[1] == "glColorMaterial":
+                self.emit("glColorMaterial", "GL_FRONT", "GL_DIFFUSE")  # GL_INVALID_OPERATION inside
+            elif item[1] == "glLightf":
+                self.emit("glLightf", "GL_LIGHT0", "GL_SPOT_EXPONENT", 2.0)  # GL_INVALID_OPERATION inside
+            else:
+                self.emit("glMaterialf", "GL_FRONT", "GL_SHININESS", 129.0)  # GL_INVALID_VALUE
         self.emit("glEnd")
-        self.inside = False
 
-    @precondition(lambda self: self.room() and not self.inside)
+    @precondition(lambda self: self.room())
     @rule(primitive=st.sampled_from(PRIMITIVES), rows=st.lists(st.tuples(points, normals, colors), min_size=1,
                                                                 max_size=6),
           with_normals=st.booleans(), with_colors=st.booleans(), indexed=st.booleans())
@@ -213,28 +219,27 @@ class StreamMachine(RuleBasedStateMachine):
 
     # -- display lists -----------------------------------------------------------------------------------
 
-    @precondition(lambda self: self.room() and not self.inside and self.compiling is None and "lists" in self.groups)
+    @precondition(lambda self: self.room() and self.compiling is None and "lists" in self.groups)
     @rule(number=st.integers(1, MAX_LISTS), execute=st.booleans())
     def new_list(self, number: int, execute: bool) -> None:
         self.emit("glNewList", number, "GL_COMPILE_AND_EXECUTE" if execute else "GL_COMPILE")
         self.compiling = number
 
-    @precondition(lambda self: self.compiling is not None and not self.inside)
+    @precondition(lambda self: self.compiling is not None)
     @rule()
     def end_list(self) -> None:
         self.emit("glEndList")
-        assert self.compiling is not None
-        self.lists.add(self.compiling)
         self.compiling = None
 
-    @precondition(lambda self: self.room() and bool(self.lists) and self.compiling is None and not self.inside)
-    @rule(data=st.data())
-    def call_list(self, data: st.DataObject) -> None:
-        self.emit("glCallList", data.draw(st.sampled_from(sorted(self.lists))))
+    @precondition(lambda self: self.room() and self.compiling is None and "lists" in self.groups)
+    @rule(number=st.integers(1, MAX_LISTS))
+    def call_list(self, number: int) -> None:
+        """Any list number: one never compiled (or removed by shrinking) is no list, and calling it does nothing."""
+        self.emit("glCallList", number)
 
     # -- queries -----------------------------------------------------------------------------------------
 
-    @precondition(lambda self: self.room() and not self.inside and self.compiling is None)
+    @precondition(lambda self: self.room() and self.compiling is None)
     @rule(kind=st.sampled_from(("light", "material", "color", "normal")), light=st.sampled_from(LIGHTS),
           face=st.sampled_from(("GL_FRONT", "GL_BACK")),
           pname=st.sampled_from(("GL_AMBIENT", "GL_DIFFUSE", "GL_SPECULAR", "GL_POSITION")))
@@ -247,11 +252,10 @@ class StreamMachine(RuleBasedStateMachine):
             self.emit("glGetFloatv", "GL_CURRENT_COLOR" if kind == "color" else "GL_CURRENT_NORMAL")
 
     def teardown(self) -> None:
-        if self.inside:
-            self.emit("glEnd")
         if self.compiling is not None:
             self.emit("glEndList")
-        if any(c.name in ("glEnd", "glDrawArrays", "glDrawElements", "glCallList") for c in self.calls):
+        if any(c.name in ("glEnd", "glDrawArrays", "glDrawElements", "glCallList", "glGetLightfv", "glGetMaterialfv",
+                          "glGetFloatv") for c in self.calls):
             type(self).check(stream_of(self.calls, sorted(self.groups)))
 
 

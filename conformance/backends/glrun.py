@@ -242,6 +242,8 @@ class GLBackend:
         libs = {"PyOpenGL": OpenGL.__version__, "numpy": np.__version__, **_mapped_libraries()}
         info = {"name": self.name, "vendor": text(GL.GL_VENDOR), "renderer": text(GL.GL_RENDERER),
                 "version": text(GL.GL_VERSION), "extensions": ext, "max_lights": self.max_lights,
+                "max_modelview_depth": int(GL.glGetIntegerv(GL.GL_MAX_MODELVIEW_STACK_DEPTH)),
+                "max_projection_depth": int(GL.glGetIntegerv(GL.GL_MAX_PROJECTION_STACK_DEPTH)),
                 "libraries": libs}
         extra = getattr(self.context, "describe", None)
         if callable(extra):
