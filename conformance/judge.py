@@ -119,11 +119,13 @@ def _expected(face: FaceShading, with_secondary: bool) -> tuple[np.ndarray, ...]
             summed(face.primary_lo, face.secondary_lo), summed(face.primary_hi, face.secondary_hi))
 
 
-def _polygon_faces(scene: Scene, window: np.ndarray, polygon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _polygon_faces(scene: Scene, window: np.ndarray, polygon: np.ndarray,
+                   primitive: str | None = None) -> tuple[np.ndarray, np.ndarray]:
     """For each emitted vertex: 'back' or 'front' by the polygon's window-space area, and facing ambiguity."""
     faces = np.full(len(polygon), "front", dtype=object)
     unsure = np.zeros(len(polygon), dtype=bool)
-    if not scene.light_model.two_side or scene.primitive in ("points", "lines", "line_strip", "line_loop"):
+    if not scene.light_model.two_side or (primitive or scene.primitive) in ("points", "lines", "line_strip",
+                                                                              "line_loop"):
         return faces, unsure
     for p in np.unique(polygon):
         idx = np.flatnonzero(polygon == p)
@@ -135,8 +137,11 @@ def _polygon_faces(scene: Scene, window: np.ndarray, polygon: np.ndarray) -> tup
     return faces, unsure
 
 
-def judge_vertices(scene: Scene, result: Any, shading: Shading | None = None) -> Judgement:
-    """Judge a feedback or point-probe result (see conformance.backends.base.ProbeResult)."""
+def judge_vertices(scene: Scene, result: Any, shading: Shading | None = None,
+                   primitive: str | None = None) -> Judgement:
+    """Judge a feedback or point-probe result (see conformance.backends.base.ProbeResult). ``primitive``: what
+    GL drew, where it is not the scene's (a call stream's draw whose vertex count fits no primitive is a scene
+    of points; GL drew its complete primitives)."""
     probe = result.probe
     if result.status != "ok":
         return Judgement(verdict_of_probe_status(result.status), probe, detail=result.detail or "")
@@ -149,7 +154,7 @@ def judge_vertices(scene: Scene, result: Any, shading: Shading | None = None) ->
         unsure_face = np.zeros(n, dtype=bool)
     else:
         index = np.asarray(result.vertex_index, dtype=np.int64)
-        faces, unsure_face = _polygon_faces(scene, np.asarray(result.window), np.asarray(result.polygon))
+        faces, unsure_face = _polygon_faces(scene, np.asarray(result.window), np.asarray(result.polygon), primitive)
     if observed.shape != (len(index), 4):
         return Judgement(Status.FAIL, probe, detail=f"expected {len(index)} colours of 4 channels, got shape "
                          f"{observed.shape}")

@@ -118,7 +118,7 @@ def _judge_draws(execution: Execution, result: Any, second_look: DrawJudge | Non
             out.draws.append(entry)
             continue
         shading = draw_shading(d)
-        j = judge_vertices(d.scene, sub, shading)
+        j = judge_vertices(d.scene, sub, shading, primitive=d.primitive)
         if j.status >= Status.FAIL and second_look is not None:
             j = second_look(d, sub, j, shading)
         entry.update(status=j.status.label, observed=len(sub.vertex_index), failed=j.failed,
@@ -207,12 +207,14 @@ def _judge_errors(stream: CallStream, execution: Execution, result: Any, out: St
             want[k].append(e.error)
         why.setdefault((k, e.error), e.why)
     got: dict[int, set[str]] = {}
+    injected: dict[int, set[str]] = {}  # read after a marker call of litmus's own, at the read point it falls in
     for e in result.gl_errors or []:
-        if e.get("injected"):
-            out.problems.append(f"call {e.get('index')}: litmus's own marker call raised {e.get('error')}")
-            continue
-        got.setdefault(int(e.get("index", -1)), set()).add(str(e.get("error")))
+        target = injected if e.get("injected") else got
+        target.setdefault(int(e.get("index", -1)), set()).add(str(e.get("error")))
     entries, problems = _compare_errors(stream, want, why, got)
+    marker_problems = [f"call {k}: litmus's own marker call raised {', '.join(sorted(v))}"
+                       for k, v in sorted(injected.items())]
+    problems += marker_problems
     known: list[str] = []
     if problems:
         for name, model in error_models.items():
@@ -226,7 +228,11 @@ def _judge_errors(stream: CallStream, execution: Execution, result: Any, out: St
                 predicted[n] = [*moved, *(e for e in predicted.get(n, []) if e not in moved)]
                 for e in moved:
                     reasons.setdefault((n, e), why.get((k, e), f"known deviation {name}: read at call {k} failed"))
-            model_entries, model_problems = _compare_errors(stream, predicted, reasons, got)
+            # a marker call stands where the model's moved read is: its read is that read
+            seen = {k: set(v) for k, v in got.items()}
+            for k, v in injected.items():
+                seen.setdefault(at(k), set()).update(v)
+            model_entries, model_problems = _compare_errors(stream, predicted, reasons, seen)
             if not model_problems:
                 for entry, exact in zip(model_entries, _index(entries, model_entries), strict=True):
                     entry["status"] = "known" if exact == "fail" else entry["status"]
