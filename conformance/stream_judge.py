@@ -222,8 +222,11 @@ def _judge_errors(stream: CallStream, execution: Execution, result: Any, out: St
                 continue
             predicted = {k: list(v) for k, v in want.items()}
             reasons = dict(why)
+            failed = {e["call"] for e in entries if e["status"] == "fail"} | {at(k) for k in injected}
             for failing, nxt in model.moved_reads(stream).items():
                 k, n = at(failing), at(nxt)
+                if k not in failed and n not in failed:  # read as the spec has it: nothing to explain here
+                    continue
                 moved = predicted.pop(k, []) or ["GL_INVALID_OPERATION"]
                 predicted[n] = [*moved, *(e for e in predicted.get(n, []) if e not in moved)]
                 for e in moved:

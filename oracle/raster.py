@@ -294,6 +294,34 @@ def _pairs(win: _Window, tris: np.ndarray, width: int, height: int, margin: floa
     return _Pairs(*cat)
 
 
+def polygons_of(primitive: str, n: int) -> list[tuple[int, ...]]:
+    """The quads and polygons a draw assembles, as vertex indices in order (GL 2.1 2.6.1)."""
+    if primitive == "quads":
+        return [(i, i + 1, i + 2, i + 3) for i in range(0, n - 3, 4)]
+    if primitive == "quad_strip":
+        return [(i, i + 1, i + 3, i + 2) for i in range(0, n - 3, 2)]
+    if primitive == "polygon" and n >= 4:
+        return [tuple(range(n))]
+    return []
+
+
+def nonconvex_footprint(win: _Window, primitive: str, n: int, width: int, height: int) -> np.ndarray:
+    """(H, W) bool: the bounding boxes, one pixel wider, of the draw's quads and polygons that are not convex in
+    window coordinates. GL leaves how those are split into triangles to the implementation (2.6.1: only
+    convex polygons are guaranteed to be drawn correctly), so what they cover is not predicted."""
+    out = np.zeros((height, width), dtype=bool)
+    for poly in polygons_of(primitive, n):
+        x, y = win.x[list(poly)], win.y[list(poly)]
+        cross = (np.roll(x, -1) - x) * (np.roll(y, -2) - np.roll(y, -1)) - \
+            (np.roll(y, -1) - y) * (np.roll(x, -2) - np.roll(x, -1))
+        if np.all(cross > 0) or np.all(cross < 0):
+            continue
+        x0, x1 = int(max(0, np.floor(x.min()) - 1)), int(min(width, np.ceil(x.max()) + 1))
+        y0, y1 = int(max(0, np.floor(y.min()) - 1)), int(min(height, np.ceil(y.max()) + 1))
+        out[y0:y1, x0:x1] = True
+    return out
+
+
 def _footprint(win: _Window, primitive: str, n: int, width: int, height: int) -> np.ndarray | None:
     """The pixels a points or lines draw of size 1 may touch (H, W), or None if it may touch any (a line
     through w = 0, which GL clips into pieces litmus does not follow)."""
@@ -384,6 +412,9 @@ def predict_frame(draws: Sequence[FrameDraw], width: int, height: int, margin: f
             blocked[:] = True  # through w = 0: GL clips it into pieces litmus does not follow
             continue
         keep = np.flatnonzero(~culled & ahead.all(axis=1) & (np.abs(area2) >= 1e-9))
+        odd = nonconvex_footprint(win, primitive, n, width, height).reshape(-1)
+        touched += odd
+        blocked |= odd
         pairs = _pairs(win, tris[keep], width, height, margin, width + height)
         pairs.tri = keep[pairs.tri]
         touched += np.bincount(pairs.pixel, minlength=size)

@@ -36,16 +36,20 @@ class StreamDeviation:
     rewrite: Callable[[CallStream], CallStream] | None = None
 
 
+def _family(name: str) -> str | None:
+    return next((p for p in ATTRIBUTE_PREFIXES if name.startswith(p)), None)
+
+
 def _dangling_attribute_get_error(stream: CallStream) -> dict[int, int]:
-    """Mesa 22.3: while a display list is compiled with GL_COMPILE_AND_EXECUTE, after a glEnd whose
-    Begin/End set a vertex attribute (glNormal, glColor, glMaterial, glTexCoord) after its last glVertex (one
-    with no glVertex at all is not affected), a
-    glGetError made before any other call returns GL_NO_ERROR but records GL_INVALID_OPERATION (as if still
-    inside Begin/End); the next read returns the error recorded first: one the Begin/End raised, else that
-    GL_INVALID_OPERATION. The calls probe reads after every call: the read after the glEnd moves to the read
-    after the call that follows it."""
+    """Mesa 22.3: while a display list is compiled with GL_COMPILE_AND_EXECUTE, after a glEnd whose Begin/End
+    set a vertex attribute (glNormal, glColor, glMaterial, glTexCoord) after a glVertex, glGetError made before
+    any other call may return GL_NO_ERROR but record GL_INVALID_OPERATION (as if still inside Begin/End); the
+    next read then returns the error recorded first: one the Begin/End raised, else that GL_INVALID_OPERATION.
+    Seen on Mesa: "V C V" does it, "C V C V" does not, "C V | V C V" (the kind already set by an earlier
+    Begin/End of the list) does not; the exact rule is Mesa's vertex-format bookkeeping, so the model allows
+    the moved read at every such glEnd, and the judge takes it only where the read as the spec has it fails."""
     out: dict[int, int] = {}
-    compiling_ce = inside = dangling = False
+    compiling_ce = inside = triggered = False
     vertices = 0
     for k, c in enumerate(stream.calls):
         if c.name == "glNewList" and not inside and len(c.args) == 2:
@@ -53,44 +57,44 @@ def _dangling_attribute_get_error(stream: CallStream) -> dict[int, int]:
         elif c.name == "glEndList" and not inside:
             compiling_ce = False
         elif c.name == "glBegin" and not inside:
-            inside, dangling, vertices = True, False, 0
+            inside, triggered, vertices = True, False, 0
         elif inside and c.name in VERTEX_CALLS:
-            dangling, vertices = False, vertices + 1
-        elif inside and c.name.startswith(ATTRIBUTE_PREFIXES):
-            dangling = vertices > 0  # a Begin/End with no vertex at all leaves glGetError right
+            vertices += 1
+        elif inside and _family(c.name):
+            triggered |= vertices > 0
         elif inside and c.name == "glEnd":
             inside = False
-            if compiling_ce and dangling and k + 1 < len(stream.calls):
+            if compiling_ce and triggered and k + 1 < len(stream.calls):
                 out[k] = k + 1
-            dangling = False
     return out
 
 
 def _dangling_list_attribute(stream: CallStream) -> CallStream:
-    """Mesa 22.3: a vertex attribute (glMaterial, glNormal, glColor, glTexCoord) set after the last glVertex of
-    a Begin/End (or in one with no vertex) while a display list is compiled is not stored right: with
+    """Mesa 22.3: a vertex attribute (glMaterial, glNormal, glColor, glTexCoord) set after a glVertex of a
+    Begin/End (or in one with no vertex) while a display list is compiled is not always stored right: with
     GL_COMPILE_AND_EXECUTE it is not applied when executed (the material or current normal keeps its old
     value), and glCallList of the list sets other values (seen for a material: the colour shifted by one
     component, and values from uninitialised memory such as 3e-41). Its effect is therefore undefined: the
     call becomes UNDEFINED_CALL, and nothing after it that it may reach is judged."""
     calls = list(stream.calls)
     compiling = inside = False
-    since_vertex: list[int] = []
+    before_vertex: list[int] | None = []  # attributes before the Begin/End's first vertex (None once one came)
+    after: list[int] = []
     for k, c in enumerate(stream.calls):
         if c.name == "glNewList" and not inside:
             compiling = True
         elif c.name == "glEndList" and not inside:
             compiling = False
         elif c.name == "glBegin" and not inside:
-            inside, since_vertex = True, []
+            inside, before_vertex, after = True, [], []
         elif inside and c.name in VERTEX_CALLS:
-            since_vertex = []
+            before_vertex, after = None, after
         elif inside and c.name.startswith(ATTRIBUTE_PREFIXES):
-            since_vertex.append(k)
+            (after if before_vertex is None else before_vertex).append(k)
         elif inside and c.name == "glEnd":
             inside = False
-            if compiling:
-                for j in since_vertex:
+            if compiling:  # no vertex: every attribute dangles; else those after the first vertex
+                for j in (before_vertex if before_vertex is not None else []) + after:
                     calls[j] = Call(UNDEFINED_CALL, ())
     return CallStream(tuple(calls), stream.name, stream.comment, stream.meta)
 
