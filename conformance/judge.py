@@ -270,11 +270,14 @@ def expected_pixels(scene: Scene, pred: Any, width: int, height: int, shading: S
     shading = shading or oracle_shading(scene)
     tris = triangles(scene.primitive, len(scene.vertices))
     two_side = scene.light_model.two_side
-    colors, tols = {}, {}
+    # primary and secondary are clamped per vertex (2.14.8), interpolated each on its own, and summed and
+    # clamped per fragment (3.9): interpolating the clamped sums would be too dark where a sum exceeds 1
+    primaries, secondaries, tols = {}, {}, {}
     for f in ("front", "back"):
-        c, b, _, _ = _expected(shading.face(f), with_secondary=True)
-        colors[f] = np.clip(c, 0.0, 1.0)  # the colour sum is clamped before an 8-bit buffer stores it
-        tols[f] = FLOOR + b
+        face = shading.face(f)
+        primaries[f] = face.primary
+        secondaries[f] = np.concatenate([face.secondary[:, :3], np.zeros((len(face.secondary), 1))], axis=1)
+        tols[f] = FLOOR + _expected(face, with_secondary=True)[1]
     exp = np.zeros((height, width, 4))
     lim = np.zeros((height, width, 4))
     flagged = shading.ambiguous | shading.undefined_any
@@ -288,15 +291,15 @@ def expected_pixels(scene: Scene, pred: Any, width: int, height: int, shading: S
         if flagged[idx].any():  # an ambiguous vertex colours the whole triangle: not judged here
             mask[pred.y[sel], pred.x[sel]] = False
             continue
-        vc, vt = colors[face][idx], tols[face][idx]
+        vp, vs, vt = primaries[face][idx], secondaries[face][idx], tols[face][idx]
         if scene.shade_model == "flat":
             pv = provoking_vertex(scene.primitive, t, tri)
-            value = np.broadcast_to(colors[face][pv], (sel.sum(), 4))
+            value = np.broadcast_to(primaries[face][pv] + secondaries[face][pv], (sel.sum(), 4))
             grad = np.zeros(4)
         else:
-            value = pred.weights[sel] @ vc
-            grad = screen_gradient(pred.window[idx], vc)
-        exp[pred.y[sel], pred.x[sel]] = value
+            value = pred.weights[sel] @ vp + pred.weights[sel] @ vs
+            grad = screen_gradient(pred.window[idx], vp) + screen_gradient(pred.window[idx], vs)
+        exp[pred.y[sel], pred.x[sel]] = np.clip(value, 0.0, 1.0)
         lim[pred.y[sel], pred.x[sel]] = 1.0 / 255.0 + vt.max(axis=0) + grad * SNAP_PIXELS
     return exp, lim, mask
 

@@ -111,8 +111,10 @@ def _option(config: pytest.Config, name: str, ini: str) -> str | None:
     return value if value is not None else (config.getini(ini) or None)
 
 
-REPORT_REWRITE_SECONDS = 10.0  # at most one rewrite of the report per this many seconds, so it stays cheap
+REPORT_REWRITE_SECONDS = 5.0  # at most one rewrite of the report per this many seconds, so it stays cheap
+REPORT_REWRITE_COST = 20.0  # and at most one per 20 times what the last one cost: under 5% of the run
 _last_rewrite: dict[str, float] = {}
+_last_cost: dict[str, float] = {}
 _rewrites: dict[str, float] = {"count": 0, "seconds": 0.0}  # in this process; recorded in the results at its end
 
 
@@ -163,25 +165,27 @@ def freeze_hypothesis_constants() -> bool:
 
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None):
-    """At a feature module's end, rewrite the HTML report (no charts), so a killed run leaves a readable one."""
+    """After a suite test, rewrite the HTML report (no charts) when the last rewrite is REPORT_REWRITE_SECONDS old
+    (or REPORT_REWRITE_COST times what it cost, whichever is longer), so the report of a run still going, or
+    killed, lags its results by little (a killed ``litmus run``'s watcher then brings it up to date)."""
     yield
     if "litmus" not in getattr(item, "fixturenames", ()):
         return
-    if nextitem is not None and getattr(nextitem, "module", None) is getattr(item, "module", None):
-        return
     report_dir = _option(item.config, "--litmus-report", "litmus_report")
-    if report_dir and nextitem is not None:  # after the last module, the full report (pytest_sessionfinish)
+    if report_dir and nextitem is not None:  # after the last test, the full report (pytest_sessionfinish)
         import time
 
         from conformance.report import write_report
 
-        if time.monotonic() - _last_rewrite.get(report_dir, -1e9) < REPORT_REWRITE_SECONDS:
+        wait = max(REPORT_REWRITE_SECONDS, REPORT_REWRITE_COST * _last_cost.get(report_dir, 0.0))
+        if time.monotonic() - _last_rewrite.get(report_dir, -1e9) < wait:
             return
         _last_rewrite[report_dir] = time.monotonic()
         try:
             write_report(report_dir, final=False)
+            _last_cost[report_dir] = time.monotonic() - _last_rewrite[report_dir]
             _rewrites["count"] += 1
-            _rewrites["seconds"] += time.monotonic() - _last_rewrite[report_dir]
+            _rewrites["seconds"] += _last_cost[report_dir]
         except Exception as exc:  # the report must never stop the run it reports on
             import warnings
 

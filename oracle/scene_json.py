@@ -219,7 +219,8 @@ def scene_from_json(data: Mapping[str, Any], *, gl_ranges: bool = True, max_ligh
     top = r.obj("", data, _TOP_KEYS)
     version = top.get("version", FORMAT_VERSION)
     if version != FORMAT_VERSION:
-        raise SceneError([Problem("version", _quoted(version), f"must be {FORMAT_VERSION} (the format this litmus reads)")])
+        raise SceneError([Problem("version", _quoted(version),
+                                  f"must be {FORMAT_VERSION} (the format this litmus reads)")])
     kwargs: dict[str, Any] = {}
     for key in ("lighting", "normalize", "rescale_normal", "shade_model", "front_face", "primitive"):
         if key in top:
@@ -252,7 +253,8 @@ def scene_from_json(data: Mapping[str, Any], *, gl_ranges: bool = True, max_ligh
         if "history" in cm_kwargs:
             raw = cm_kwargs["history"]
             if not isinstance(raw, tuple):
-                r.problems.append(Problem("color_material.history", _quoted(raw), "must be a list of {face, mode, color}"))
+                r.problems.append(Problem("color_material.history", _quoted(raw),
+                                          "must be a list of {face, mode, color}"))
                 raw = ()
             cm_kwargs["history"] = tuple(
                 ColorMaterialStage(**r.dataclass(f"color_material.history[{k}]", ColorMaterialStage, stage))
@@ -276,13 +278,14 @@ def scene_from_json(data: Mapping[str, Any], *, gl_ranges: bool = True, max_ligh
 
 
 _NOT_FLOATS = ("index", "viewport")
+_BEYOND = f"is beyond float32's range (|x| <= {FLOAT32_MAX:.8g}): GL receives every lighting number as a float"
 
 
 def _float32_fields(path: str, obj: Any, out: list[Problem]) -> None:
-    for f in fields(obj):
-        value = getattr(obj, f.name)
-        where = f"{path}.{f.name}" if path else f.name
-        if f.name in _NOT_FLOATS or isinstance(value, (bool, str)) or value is None:
+    """The fields of a dataclass (and those nested in it) beyond float32, with their paths."""
+    for name, value in vars(obj).items():
+        where = f"{path}.{name}" if path else name
+        if name in _NOT_FLOATS or isinstance(value, (bool, str)) or value is None:
             continue
         if is_dataclass(value):
             _float32_fields(where, value, out)
@@ -295,28 +298,41 @@ def _float32_fields(path: str, obj: Any, out: list[Problem]) -> None:
             out.append(Problem(where, value, _BEYOND))
 
 
-_BEYOND = f"is beyond float32's range (|x| <= {FLOAT32_MAX:.8g}): GL receives every lighting number as a float"
+def _largest(scene: Scene) -> float:
+    """The largest magnitude among the scene's numbers outside the vertex arrays: the quick check before the walk
+    that names the fields (every scene read, the worker's included, pays for this one; keep it in step with the
+    Scene model's number fields)."""
+    numbers = [*scene.modelview, *scene.projection, *scene.light_model.ambient]
+    for light in scene.lights:
+        numbers += [*light.ambient, *(light.diffuse or ()), *(light.specular or ()), *light.position,
+                    *light.spot_direction, *light.modelview, light.spot_exponent, light.spot_cutoff,
+                    light.constant_attenuation, light.linear_attenuation, light.quadratic_attenuation]
+    for m in (scene.material.front, scene.material.back):
+        numbers += [*m.ambient, *m.diffuse, *m.specular, *m.emission, m.shininess]
+    for stage in scene.color_material.history:
+        numbers += stage.color
+    return max(map(abs, numbers))
 
 
 def float32_problems(scene: Scene) -> list[Problem]:
     """Numbers the scene holds that no float32 can: GL would receive an infinity (the format's rules have
     already made every number finite in float64). The lights are numbered as the file lists them."""
     out: list[Problem] = []
-    for name in ("lights", "light_model", "material", "color_material", "modelview", "projection"):
-        value = getattr(scene, name)
-        if isinstance(value, tuple) and value and is_dataclass(value[0]):
-            for k, item in enumerate(value):
-                _float32_fields(f"{name}[{k}]", item, out)
-        elif is_dataclass(value):
-            _float32_fields(name, value, out)
-        else:
-            out += [Problem(f"{name}[{k}]", x, _BEYOND) for k, x in enumerate(value) if abs(x) > FLOAT32_MAX]
+    if _largest(scene) > FLOAT32_MAX:
+        for name in ("lights", "light_model", "material", "color_material", "modelview", "projection"):
+            value = getattr(scene, name)
+            if isinstance(value, tuple) and value and is_dataclass(value[0]):
+                for k, item in enumerate(value):
+                    _float32_fields(f"{name}[{k}]", item, out)
+            elif is_dataclass(value):
+                _float32_fields(name, value, out)
+            else:
+                out += [Problem(f"{name}[{k}]", x, _BEYOND) for k, x in enumerate(value) if abs(x) > FLOAT32_MAX]
     v = scene.vertices
     for name in ("position", "normal", "color"):
         arr = getattr(v, name)
-        over = np.abs(arr) > FLOAT32_MAX
-        if len(arr) and over.any():
-            i, j = np.argwhere(over)[0]
+        if len(arr) and np.abs(arr).max() > FLOAT32_MAX:
+            i, j = np.argwhere(np.abs(arr) > FLOAT32_MAX)[0]
             out.append(Problem(f"vertices.{name}[{i}][{j}]", float(arr[i, j]), _BEYOND))
     return out
 

@@ -148,7 +148,7 @@ def test_failure_page_shows_the_minimal_scene_its_numbers_terms_and_a_replay_tha
     replay = shlex.split(point.find("code", cls="replay").text)
     assert replay[:2] == ["litmus", "probe"]
     proc = litmus(*replay[1:], timeout=120)
-    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.returncode == 1, proc.stderr[-2000:]  # the replayed case fails again: exit 1
     colours = np.array(json.loads(proc.stdout)["colors"])
     for m in case["mismatches"]:
         np.testing.assert_allclose(colours[m["vertex"]], m["observed"], rtol=0, atol=1e-12)

@@ -10,6 +10,9 @@ A batch goes over in one message and the child answers scene by scene, so when i
 worker: if it fails again, the verdict is its own. If it passes alone, the earlier scenes of the batch left
 the context in a state that made it fail: the batch is bisected for the nearest earlier scene that, run
 just before it, makes it fail again, and the verdict says so. Then a fresh worker goes on with the next scene.
+
+No worker outlives litmus: on Linux each asks the kernel for SIGKILL when its parent dies (PR_SET_PDEATHSIG),
+however the parent ends (SIGKILL included), and exits at once if the parent was gone before it asked.
 """
 
 from __future__ import annotations
@@ -46,6 +49,9 @@ from oracle.calls import CallStream
 from oracle.scene import Scene
 
 STDERR_TAIL = 2000
+START_TIMEOUT_S = 60.0
+"""How long a worker may take to import its GL library and build the backend before it is a failure to start."""
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
 Item = Scene | CallStream
 """What one request holds a batch of: scenes for the scene probes, call streams for the calls probe."""
 
@@ -60,12 +66,13 @@ class _Failure(Exception):
 class WorkerBackend:
     """A Backend whose implementation runs in a child process that owns the GL context."""
 
-    def __init__(self, spec: BackendSpec, timeout_s: float = 60.0, start_timeout_s: float = 60.0):
+    def __init__(self, spec: BackendSpec, timeout_s: float = 60.0, start_timeout_s: float = START_TIMEOUT_S):
         self.spec = spec
         self.name = spec.name
         self.timeout_s = timeout_s
         self.start_timeout_s = start_timeout_s
         self.restarts = 0
+        self._busy = False  # a request was sent and its answer not yet read to the end
         self._proc: subprocess.Popen | None = None
         self._info: dict[str, Any] | None = None
         self._start()
@@ -73,12 +80,13 @@ class WorkerBackend:
     # -- process management ------------------------------------------------------------------------------
 
     def _start(self) -> None:
+        self._busy = False
         to_child_r, to_child_w = os.pipe()
         from_child_r, from_child_w = os.pipe()
         self._log = tempfile.TemporaryFile()  # noqa: SIM115 - lives as long as the worker
         env = {**os.environ, **self.spec.env}
         cmd = [sys.executable, "-m", "conformance.backends.worker", "--target", self.spec.target,
-               "--name", self.spec.name, "--fds", f"{to_child_r},{from_child_w}"]
+               "--name", self.spec.name, "--fds", f"{to_child_r},{from_child_w}", "--parent", str(os.getpid())]
         self._proc = subprocess.Popen(cmd, env=env, pass_fds=(to_child_r, from_child_w), stdin=subprocess.DEVNULL,
                                       stdout=self._log, stderr=self._log, start_new_session=True)
         os.close(to_child_r)
@@ -87,7 +95,7 @@ class WorkerBackend:
         try:
             head, _ = read_message(self._in, time.monotonic() + self.start_timeout_s)
         except WireError as exc:
-            failure = self._died(exc)
+            failure = self._died(exc, self.start_timeout_s, "the start timeout")
             self._kill()
             raise BackendUnavailable(self.name, f"the worker did not start: {failure.detail}") from None
         if head.get("type") == "unavailable":
@@ -106,13 +114,15 @@ class WorkerBackend:
         except (OSError, ValueError):
             return ""
 
-    def _died(self, exc: Exception) -> _Failure:
-        """What happened to a worker that stopped answering: timeout (killed here) or crash (its exit)."""
+    def _died(self, exc: Exception, waited_s: float | None = None, limit: str = "") -> _Failure:
+        """What happened to a worker that stopped answering: timeout (killed here) or crash (its exit).
+        ``waited_s``: the limit that ran out, where it is not the per-scene timeout (``limit`` names it)."""
         proc = self._proc
         assert proc is not None
         if isinstance(exc, WireTimeout) and proc.poll() is None:
             self._kill()
-            status, what = "timeout", f"no answer within {self.timeout_s:g} s; worker killed"
+            waited = self.timeout_s if waited_s is None else waited_s
+            status, what = "timeout", f"no answer within {waited:g} s{f' ({limit})' if limit else ''}; worker killed"
         else:
             try:
                 rc = proc.wait(timeout=5)
@@ -150,7 +160,9 @@ class WorkerBackend:
             self._start()
 
     def close(self) -> None:
-        if self._proc is not None and self._proc.poll() is None and self._out is not None:
+        """Ask the worker to close its backend and exit; kill it if it does not within 5 s, or at once if it is
+        still busy with a request (closing after Ctrl-C or SIGTERM interrupted the wait for an answer)."""
+        if self._proc is not None and self._proc.poll() is None and self._out is not None and not self._busy:
             with contextlib.suppress(OSError):
                 write_message(self._out, {"op": "close"})
             with contextlib.suppress(subprocess.TimeoutExpired):
@@ -195,6 +207,7 @@ class WorkerBackend:
             arrays.update(arr)
         key = "streams" if probe == STREAM_PROBE else "scenes"
         results: list[ProbeResult] = []
+        self._busy = True  # until the answer is read whole or the worker is given up: left set by an interrupt
         try:
             write_message(self._out, {"op": "probe", "probe": probe, "opts": opts, key: heads}, arrays)
             while True:
@@ -211,7 +224,9 @@ class WorkerBackend:
         except (WireError, BrokenPipeError, ValueError, TypeError) as exc:
             if not isinstance(exc, WireError):
                 exc = WireError(f"{type(exc).__name__}: {exc}")
+            self._busy = False
             return results, self._died(exc)
+        self._busy = False
         return results, None
 
     def _fails(self, probe: str, scenes: Sequence[Item], opts: dict[str, Any]) -> _Failure | None:
@@ -267,8 +282,36 @@ class WorkerBackend:
         return self._run(STREAM_PROBE, streams, {"size": list(size) if size else None})
 
 
+def checked_results(name: str, probe: str, results: Any, count: int) -> list[ProbeResult]:
+    """A backend's answer to ``count`` items as ``count`` ProbeResults; anything else it returned (not a list,
+    too few or too many, something that is not a ProbeResult) becomes "error" results that say what came."""
+    if isinstance(results, (list, tuple)) and len(results) == count and \
+            all(isinstance(r, ProbeResult) for r in results):
+        return list(results)
+    if not isinstance(results, (list, tuple)):
+        what = f"{type(results).__name__} {str(results)[:80]!r}"
+    elif len(results) != count:
+        what = f"a list of {len(results)} item(s) for {count} {'stream' if probe == STREAM_PROBE else 'scene'}(s)"
+    else:
+        bad = next(r for r in results if not isinstance(r, ProbeResult))
+        what = f"a list holding {type(bad).__name__} {str(bad)[:80]!r}"
+    detail = f"backend {name!r} returned {what} from its {probe} probe, not one ProbeResult per item"
+    return [ProbeResult("error", probe, detail=detail) for _ in range(count)]
+
+
 # ----------------------------------------------------------------------------------------------------------
 # Child side
+
+
+def die_with_parent(parent: int) -> None:
+    """Ask the kernel to SIGKILL this process when its parent dies (Linux), and exit if it already has."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if parent and os.getppid() != parent:  # the parent died before the request: nothing would kill this one
+        os._exit(1)
 
 
 def build(target: str, name: str) -> Any:
@@ -312,10 +355,15 @@ def _serve(backend: Any, fd_in: int, fd_out: int) -> None:
                 if probe not in PROBE_METHODS:
                     result = ProbeResult("unsupported", "feedback", detail=f"unknown probe {probe!r}")
                 else:
-                    result = run_probe(backend, probe, [item], **opts)[0]
+                    result = checked_results(getattr(backend, "name", "?"), probe,
+                                             run_probe(backend, probe, [item], **opts), 1)[0]
             except Exception as exc:  # the backend's own failure is a verdict on this scene
                 result = ProbeResult("error", probe, detail=f"{type(exc).__name__}: {exc}")
-            rh, ra = encode_result(result)
+            try:
+                rh, ra = encode_result(result)
+            except Exception as exc:  # arrays that are not numbers: said, not a dead worker
+                rh, ra = encode_result(ProbeResult("error", probe, detail=f"the backend's {probe} result cannot be "
+                                                   f"sent: {type(exc).__name__}: {str(exc)[:200]}"))
             write_message(fd_out, {"type": "result", "k": k, "result": rh}, ra)
             lost = getattr(backend, "context_lost", None)
             reason = lost() if callable(lost) else None
@@ -330,7 +378,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--target", required=True)
     parser.add_argument("--name", required=True)
     parser.add_argument("--fds", required=True)
+    parser.add_argument("--parent", type=int, default=0, help="the pid whose death ends this worker")
     args = parser.parse_args(argv)
+    die_with_parent(args.parent)
     fd_in, fd_out = (int(x) for x in args.fds.split(","))
     os.dup2(2, 1)  # whatever a GL library prints goes to the log, never into litmus's pipe
     try:

@@ -7,7 +7,35 @@ import json
 import sys
 from typing import Any
 
+from conformance.backends.base import run_probe
 from conformance.vocabulary import DEFAULT_BACKEND, PROBES
+
+MAX_IMAGE_SIDE = 2048
+"""The largest image the image probe takes (pixels on a side): 2048 x 2048 costs about 1 GB between the GL's
+image, its float image and the oracle's; 30000 x 30000 would ask for 27 GiB."""
+MAX_TIMEOUT_S = 24 * 3600.0
+
+
+def positive_seconds(text: str) -> float:
+    """argparse type: a number of seconds, more than 0 (a timeout of 0 or less would make every scene hang)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if not 0.0 < value <= MAX_TIMEOUT_S:
+        raise argparse.ArgumentTypeError(f"{text} s: must be more than 0 and at most {MAX_TIMEOUT_S:g} (a day)")
+    return value
+
+
+def image_side(text: str) -> int:
+    """argparse type: an image width or height, 1 to MAX_IMAGE_SIDE pixels."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of pixels") from None
+    if not 1 <= value <= MAX_IMAGE_SIDE:
+        raise argparse.ArgumentTypeError(f"{value}: must be 1 to {MAX_IMAGE_SIDE} pixels")
+    return value
 
 
 def add_subcommand(subparsers: Any) -> None:
@@ -24,8 +52,10 @@ def add_subcommand(subparsers: Any) -> None:
                    help="built-in name, litmus.backends entry point or package.module:Class "
                    f"(default {DEFAULT_BACKEND})")
     p.add_argument("--probe", choices=PROBES, default="point")
-    p.add_argument("--size", type=int, nargs=2, metavar=("W", "H"), help="image size (default: the viewport's)")
-    p.add_argument("--timeout", type=float, default=60.0, help="seconds per scene before a hang is a verdict")
+    p.add_argument("--size", type=image_side, nargs=2, metavar=("W", "H"),
+                   help=f"image size, 1 to {MAX_IMAGE_SIDE} on a side (default: the viewport's)")
+    p.add_argument("--timeout", type=positive_seconds, default=60.0,
+                   help="seconds per scene before a hang is a verdict (more than 0; default 60)")
     p.add_argument("--c", action="store_true", help="also print the probe's GL calls as C")
     p.set_defaults(func=_cmd_probe)
 
@@ -56,56 +86,116 @@ def _cmd_backends(args: argparse.Namespace) -> int:
 
 
 def _cmd_probe(args: argparse.Namespace) -> int:
-    import numpy as np
-
-    from conformance.backends import BackendUnavailable, open_backend, run_probe
     from conformance.backends.oracle_backend import OracleBackend
-    from conformance.backends.probes import feedback_calls, image_calls, point_calls
+    from conformance.backends.probes import feedback_calls, image_calls, image_size, point_calls
+    from conformance.backends.worker import checked_results
+    from conformance.commands.json_out import write_json
     from conformance.commands.scene_input import load_input_file
     from conformance.glcalls import to_c
+    from conformance.vocabulary import Status
     from oracle.calls import CallStream
 
-    scene = load_input_file(args.scene)
+    scene = load_input_file(args.scene, gl_ranges=False)  # a gl_errors case is out of GL's ranges on purpose
     if isinstance(scene, CallStream):
         return _probe_stream(scene, args)
-    try:
-        backend = open_backend(args.backend, timeout_s=args.timeout)
-    except (BackendUnavailable, ValueError) as exc:
-        print(f"litmus: {exc}", file=sys.stderr)
-        return 2
     size = tuple(args.size) if args.size else None
+    if args.probe == "image":
+        width, height = image_size(scene, size)
+        if max(width, height) > MAX_IMAGE_SIDE:
+            print(f"litmus probe: the image would be {width} x {height} pixels (the scene's viewport): at most "
+                  f"{MAX_IMAGE_SIDE} on a side; pass --size W H", file=sys.stderr)
+            return 2
+    backend = _open(args)
+    if backend is None:
+        return 2
     opts = {"size": size} if args.probe == "image" else {}
     try:
-        result = run_probe(backend, args.probe, [scene], **opts)[0]
+        result = _run_one(backend, args.probe, scene, opts, checked_results)
     finally:
         backend.close()
     expected = run_probe(OracleBackend(), args.probe, [scene], **opts)[0]
-
-    def plain(a: np.ndarray | None) -> Any:
-        return None if a is None else np.asarray(a).tolist()
+    verdict, why = probe_verdict(scene, args.probe, result, expected)
 
     out: dict[str, Any] = {"backend": args.backend, "probe": args.probe, "status": result.status,
-                           "detail": result.detail, "gl_errors": result.gl_errors}
+                           "verdict": verdict.label, "detail": why or result.detail, "gl_errors": result.gl_errors}
     if args.probe == "image":
-        out["image"], out["oracle"] = plain(result.image), plain(expected.image)
+        out["image"], out["oracle"] = result.image, expected.image
     else:
-        out["colors"], out["oracle"] = plain(result.colors), plain(expected.colors)
+        out["colors"], out["oracle"] = result.colors, expected.colors
     if args.probe == "feedback":
-        out["vertex_index"], out["window"] = plain(result.vertex_index), plain(result.window)
-        out["oracle_vertex_index"] = plain(expected.vertex_index)
+        out["vertex_index"], out["window"] = result.vertex_index, result.window
+        out["oracle_vertex_index"] = expected.vertex_index
+    if expected.gl_errors:
+        out["oracle_gl_errors"] = expected.gl_errors
     out["state"] = result.state
     if args.c:
         calls = {"feedback": lambda: feedback_calls(scene)[0], "point": lambda: point_calls(scene),
                  "image": lambda: image_calls(scene, size)}[args.probe]()
         out["c"] = to_c(calls, f"litmus_{args.probe}_probe")
-    json.dump(out, sys.stdout, indent=1)
-    sys.stdout.write("\n")
-    return 0 if result.status in ("ok", "gl-error") else 1
+    write_json(sys.stdout, out)
+    return 0 if verdict < Status.FAIL else 1
+
+
+def _open(args: argparse.Namespace) -> Any:
+    """The backend, or None after saying why it cannot start (exit 2)."""
+    from conformance.backends import BackendUnavailable, open_backend
+
+    try:
+        return open_backend(args.backend, timeout_s=args.timeout)
+    except (BackendUnavailable, ValueError) as exc:
+        print(f"litmus: {exc}", file=sys.stderr)
+        return None
+
+
+def _run_one(backend: Any, probe: str, item: Any, opts: dict[str, Any], checked: Any) -> Any:
+    """The backend's one result for ``item``; whatever else it returns (no list, [], not a ProbeResult, an
+    exception) becomes an "error" result that says what came back."""
+    from conformance.backends.base import ProbeResult
+
+    try:
+        return checked(backend.name, probe, run_probe(backend, probe, [item], **opts), 1)[0]
+    except Exception as exc:  # an in-process backend's own failure is a verdict, as in the worker
+        return ProbeResult("error", probe, detail=f"{type(exc).__name__}: {str(exc)[:500]}")
+
+
+def probe_verdict(scene: Any, probe: str, result: Any, expected: Any) -> tuple[Any, str]:
+    """The verdict ``litmus run`` gives this result (conformance.judge), and what is wrong, if anything.
+
+    A scene outside GL's ranges (the gl_errors feature's) must raise exactly the errors GL 2.1 requires (the
+    oracle's, which emulates them) and then light as the scene with those calls rejected.
+    """
+    from dataclasses import replace
+
+    from conformance.backends.oracle_backend import emulate_errors
+    from conformance.backends.probes import feedback_calls, image_calls, point_calls
+    from conformance.judge import judge_image, judge_vertices
+    from conformance.vocabulary import Status
+    from oracle.gl_ranges import gl_range_problems
+
+    try:
+        judged = scene
+        if gl_range_problems(scene):
+            want = sorted((e.get("error"), e.get("call")) for e in expected.gl_errors)
+            got = sorted((e.get("error"), e.get("call")) for e in result.gl_errors)
+            if result.status in ("ok", "gl-error") and got != want:
+                return Status.FAIL, f"GL errors {got or 'none'}; GL 2.1 requires {want or 'none'}"
+            calls = {"feedback": lambda: feedback_calls(scene)[0], "point": lambda: point_calls(scene),
+                     "image": lambda: image_calls(scene, None)}[probe]()
+            judged = emulate_errors(scene, calls)[0]
+            if result.status == "gl-error":
+                result = replace(result, status="ok")
+        judgement = judge_image(judged, result) if probe == "image" else judge_vertices(judged, result)
+    except Exception as exc:  # a result of the wrong shape: the judge's own checks did not catch it
+        return Status.FAIL, f"the backend's result cannot be judged: {type(exc).__name__}: {str(exc)[:300]}"
+    return judgement.status, judgement.detail or ("" if judgement.status < Status.FAIL else
+                                                  f"{judgement.failed} of {judgement.vertices} values beyond the "
+                                                  f"tolerance (worst error / tolerance {judgement.worst_ratio:.4g})")
 
 
 def _probe_stream(stream: Any, args: argparse.Namespace) -> int:
     """The calls probe on the backend, judged against the oracle's state machine (exit 1 on a failure)."""
-    from conformance.backends import BackendUnavailable, open_backend, run_probe
+    from conformance.backends.worker import checked_results
+    from conformance.commands.json_out import write_json
     from conformance.harness import stream_image_size
     from conformance.stream_judge import judge_stream
     from conformance.vocabulary import STREAM_PROBE, Status
@@ -113,14 +203,12 @@ def _probe_stream(stream: Any, args: argparse.Namespace) -> int:
     from oracle.glstate import execute
 
     execution = execute(stream)
-    try:
-        backend = open_backend(args.backend, timeout_s=args.timeout)
-    except (BackendUnavailable, ValueError) as exc:
-        print(f"litmus: {exc}", file=sys.stderr)
+    backend = _open(args)
+    if backend is None:
         return 2
     size = tuple(args.size) if args.size else stream_image_size(execution)
     try:
-        result = run_probe(backend, STREAM_PROBE, [stream], size=size)[0]
+        result = _run_one(backend, STREAM_PROBE, stream, {"size": size}, checked_results)
     finally:
         backend.close()
     judgement = judge_stream(stream, execution, result)
@@ -131,6 +219,5 @@ def _probe_stream(stream: Any, args: argparse.Namespace) -> int:
                            "gl_errors": result.gl_errors}
     if args.c:
         out["c"] = to_c(stream)
-    json.dump(out, sys.stdout, indent=1, default=float)
-    sys.stdout.write("\n")
+    write_json(sys.stdout, out)
     return 0 if judgement.status < Status.FAIL else 1

@@ -24,6 +24,10 @@ def report_command(args: argparse.Namespace) -> int:
     from conformance.report import ReportInputError, build_report, load_run, write_report
 
     inputs = [Path(p) for p in args.inputs]
+    missing = [p for p in inputs if not p.exists()]
+    if missing:
+        print(f"litmus report: {missing[0]}: no such file or directory", file=sys.stderr)
+        return 2
     try:
         if args.out is None:
             if len(inputs) > 1 or not inputs[0].is_dir():
@@ -38,6 +42,10 @@ def report_command(args: argparse.Namespace) -> int:
             summary = build_report(inputs, out)
     except ReportInputError as exc:
         print(f"litmus report: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # the output cannot be written (read-only, /proc, a file where a folder should be)
+        where = exc.filename or (args.out or args.inputs[0])
+        print(f"litmus report: cannot write the report to {where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
     print(f"litmus: {summary}  report: {out / 'index.html'}")
     return 0

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -11,6 +12,9 @@ from typing import Any
 
 from conformance.versions import package_version
 from conformance.vocabulary import DEFAULT_BACKEND, FEATURES, PROBES, PROFILES
+
+PACKAGES_ROOT = Path(__file__).resolve().parents[2]
+"""The folder holding the conformance package: site-packages, or the source checkout."""
 
 
 def add_subcommand(sub: Any) -> None:
@@ -23,9 +27,13 @@ def add_subcommand(sub: Any) -> None:
                    help="hypothesis profile: dev (quick), ci (derandomised, fixed seed), thorough (10x), "
                    "calibrate (1000 derandomised examples per test)")
     p.add_argument("--report", default=None, metavar="DIR",
-                   help="report directory (default reports/<date>-<backend>)")
+                   help="report directory (default reports/<date>-<backend>); one that holds an earlier run is "
+                   "refused unless --replace, one another run is writing to always")
+    p.add_argument("--replace", action="store_true",
+                   help="delete the earlier run in --report DIR (results, pages, scenes) before this one starts")
     p.add_argument("--junit", default=None, metavar="FILE", help="also write JUnit XML")
-    p.add_argument("-n", "--workers", default=None, help="pytest-xdist workers (e.g. 2 or auto)")
+    p.add_argument("-n", "--workers", default=None,
+                   help="pytest-xdist workers (e.g. 2 or auto; needs pytest-xdist: pip install pytest-xdist)")
     p.add_argument("--pytest-args", default="", help="extra arguments passed to pytest, as one string")
     add_expectation_arguments(p)
     p.set_defaults(func=run_command)
@@ -60,13 +68,61 @@ def _unknown_features(names: list[str]) -> str:
         if unknown else ""
 
 
+def backend_problem(name: str) -> str:
+    """Why ``--backend name`` cannot be used (an unknown name, a module that is not there), or ""."""
+    import importlib.util
+
+    from conformance.backends.registry import BUILTINS, entry_point_specs, resolve
+
+    try:
+        spec = resolve(name)
+    except ValueError as exc:
+        return str(exc)
+    if name in BUILTINS or name in entry_point_specs():
+        return ""
+    module = spec.target.partition(":")[0]
+    try:
+        found = importlib.util.find_spec(module)
+    except (ImportError, ValueError) as exc:
+        return f"backend {name!r}: module {module!r} cannot be found: {exc}"
+    return "" if found is not None else f"backend {name!r}: no module named {module!r} (is it on PYTHONPATH?)"
+
+
+def _workers_problem(workers: str | None) -> str:
+    """Why ``-n`` cannot be used, or ""."""
+    import importlib.util
+
+    if not workers:
+        return ""
+    if importlib.util.find_spec("xdist") is None:
+        return (f"-n {workers} needs pytest-xdist, which is not installed: pip install pytest-xdist (or install litmus "
+                "with its dev extra), or leave out -n")
+    if workers not in ("auto", "logical") and not workers.isdigit():
+        return f"-n {workers}: a number of workers, auto or logical (as pytest-xdist takes them)"
+    return ""
+
+
+def usage_problem(args: argparse.Namespace, features: list[str]) -> str:
+    """The first reason this run cannot start (exit 2), checked before anything is written, or ""."""
+    if problem := _unknown_features(features):
+        return problem
+    if problem := backend_problem(args.backend):
+        return f"litmus run: --backend: {problem}"
+    if problem := _workers_problem(args.workers):
+        return f"litmus run: {problem}"
+    return ""
+
+
 def run_command(args: argparse.Namespace) -> int:
     import shlex
 
     import pytest
 
+    from conformance.commands import run_watch, signals
+    from conformance.commands.report_dir import ReportDirError, check_writable_file, claim
+
     features = [f.strip() for f in args.features.split(",") if f.strip()]
-    if problem := _unknown_features(features):
+    if problem := usage_problem(args, features):
         print(problem, file=sys.stderr)
         return 2
     expectations, problem = expectations_of_args(args)
@@ -76,20 +132,27 @@ def run_command(args: argparse.Namespace) -> int:
     stamp = time.strftime("%Y%m%d-%H%M%S")
     safe_backend = "".join(c if c.isalnum() or c in "-_." else "_" for c in args.backend)
     report_dir = Path(args.report or Path("reports") / f"{stamp}-{safe_backend}")
-    report_dir.mkdir(parents=True, exist_ok=True)
-    for old in report_dir.glob("results*.jsonl"):
-        old.unlink()
+    try:
+        if args.junit:
+            check_writable_file("--junit", Path(args.junit))
+        lock = claim(report_dir, replace=args.replace)
+    except ReportDirError as exc:
+        print(f"litmus run: {exc}", file=sys.stderr)
+        return 2
     command = ["litmus", "run", *sys.argv[2:]] if sys.argv[1:2] == ["run"] else ["litmus", "run"]
     meta = {
         "backend": args.backend, "profile": args.profile, "features": features or list(FEATURES),
         "expectations": expectations.run_record(args.allow_fixed),
         "probes": args.probe or list(PROBES), "command": " ".join(shlex.quote(c) for c in command),
-        "started": time.time(), "litmus_version": package_version("litmus"),
+        "started": time.time(), "state": "running", "pid": os.getpid(), "litmus_version": package_version("litmus"),
         "libraries": {name: package_version(name) for name in ("numpy", "hypothesis", "pytest", "PyOpenGL", "mpmath")},
     }
     (report_dir / "run.json").write_text(json.dumps(meta, indent=1))
     pytest_args = ["--pyargs", "conformance.suite", "--backend", args.backend, "--hypothesis-profile", args.profile,
-                   "--litmus-report", str(report_dir), "-p", "no:cacheprovider", "-q", "-rN"]
+                   "--litmus-report", str(report_dir), "-p", "no:cacheprovider", "-q", "-rN",
+                   # test ids relative to the installed packages: conformance/suite/test_x.py::test_y wherever litmus
+                   # runs from, never the install path (JUnit classnames, the report's headings)
+                   "--rootdir", str(PACKAGES_ROOT)]
     for probe in args.probe or ():
         pytest_args += ["--probe", probe]
     if features:
@@ -106,21 +169,53 @@ def run_command(args: argparse.Namespace) -> int:
         pytest_args.append("--litmus-allow-fixed")
     pytest_args += shlex.split(args.pytest_args)
     pytest_args.append("--litmus-no-final-report")  # written below, with the wall time
+    watcher = run_watch.start(report_dir, lock)
     started = time.time()
-    code = pytest.main(pytest_args)
-    wall = time.time() - started
-    from conformance.report import load_run, write_report
-
-    (report_dir / "run.json").write_text(json.dumps({**meta, "wall_s": wall, "finished": time.time(),
-                                                     "pytest_exit": int(code)}, indent=1))
-    summary = write_report(report_dir, wall_s=wall)
-    rewrites = load_run(report_dir, allow_empty=True).report_rewrites
-    if rewrites["count"]:
-        print(f"litmus: the report was rewritten {rewrites['count']:.0f} times during the run, "
-              f"{rewrites['seconds']:.1f} s of {wall:.1f} s ({100 * rewrites['seconds'] / wall:.1f}%)")
-    print(f"litmus: {summary}  report: {report_dir / 'index.html'}")
+    code: Any = None
+    try:
+        code = pytest.main(pytest_args)
+    finally:
+        # whatever ended pytest (the end, a signal, pytest's own failure), the report is written and says which
+        signum = signals.first_signal()
+        state = "interrupted" if signum is not None else "finished" if code is not None else "failed"
+        wall = time.time() - started
+        ended = {**meta, "wall_s": wall, "state": state, "ended": time.time(),
+                 **({"finished": time.time()} if state == "finished" else {}),
+                 **({"signal": signals.name(signum)} if signum is not None else {}),
+                 **({"pytest_exit": int(code)} if code is not None else {})}
+        summary = _final_report(report_dir, ended, wall)
+        if watcher is not None:
+            watcher.done()
+        os.close(lock)
+    if summary:
+        print(f"litmus: {summary}  report: {report_dir / 'index.html'}")
+    if signum is not None:
+        print(f"litmus: interrupted by {signals.name(signum)}; the report shows what was recorded before it",
+              file=sys.stderr)
+        return signals.exit_status(signum)
+    if summary is None:
+        return 2
     if code == pytest.ExitCode.OK:
         return 0
     if code == pytest.ExitCode.TESTS_FAILED:
         return 1
     return 2
+
+
+def _final_report(report_dir: Path, meta: dict[str, Any], wall: float) -> str | None:
+    """Write run.json and the report; the summary line, or None after saying why the report could not be written
+    (the results and the JUnit file stay whatever happens here)."""
+    from conformance.report import ReportInputError, load_run, write_report
+
+    try:
+        (report_dir / "run.json").write_text(json.dumps(meta, indent=1))
+        summary = write_report(report_dir, wall_s=wall)
+        rewrites = load_run(report_dir, allow_empty=True).report_rewrites
+    except (OSError, ReportInputError) as exc:
+        print(f"litmus run: the report in {report_dir} could not be written: {exc}; the results are in "
+              f"{report_dir}/results*.jsonl (litmus report {report_dir} rebuilds it)", file=sys.stderr)
+        return None
+    if rewrites["count"]:
+        print(f"litmus: the report was rewritten {rewrites['count']:.0f} times during the run, "
+              f"{rewrites['seconds']:.1f} s of {wall:.1f} s ({100 * rewrites['seconds'] / max(wall, 1e-9):.1f}%)")
+    return summary

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from typing import Any
 
@@ -22,32 +21,32 @@ def add_subcommand(sub: Any) -> None:
 def shade_command(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from conformance.commands.json_out import write_json
     from conformance.commands.scene_input import load_input_file
     from oracle.calls import CallStream
     from oracle.lighting import shade
-    from oracle.scene_json import json_text
 
     scene = load_input_file(args.scene)
     if isinstance(scene, CallStream):
-        out = _stream_output(scene, args)
-        sys.stdout.write(json.dumps(out) + "\n" if args.compact else json_text(out))
+        write_json(sys.stdout, _stream_output(scene, args), compact=args.compact)
         return 0
     s = shade(scene, specular=args.specular, dtype=np.float32 if args.float32 else np.float64, terms=args.terms)
-    out: dict = {
-        "front_primary": s.front.primary.tolist(),
-        "front_secondary": s.front.secondary.tolist(),
-        "back_primary": s.back.primary.tolist(),
-        "back_secondary": s.back.secondary.tolist(),
+    del scene  # its vertices: the output is written while the colours are held, not both (docs/cli.md)
+    out: dict = {  # arrays, not lists: write_json streams them a block at a time
+        "front_primary": np.asarray(s.front.primary, dtype=np.float64),
+        "front_secondary": np.asarray(s.front.secondary, dtype=np.float64),
+        "back_primary": np.asarray(s.back.primary, dtype=np.float64),
+        "back_secondary": np.asarray(s.back.secondary, dtype=np.float64),
     }
     if s.undefined:
-        out["undefined"] = {k: np.flatnonzero(v).tolist() for k, v in s.undefined.items()}
+        out["undefined"] = {k: np.flatnonzero(v) for k, v in s.undefined.items()}
     if args.terms:
         out["terms"] = {
-            face: {k: np.asarray(v).tolist() for k, v in vars(getattr(s, face).terms).items()}
+            face: {k: np.asarray(v, dtype=np.float64) for k, v in vars(getattr(s, face).terms).items()}
             for face in ("front", "back")
         }
         out["terms"]["lights"] = list(s.light_indices)
-    sys.stdout.write(json.dumps(out) + "\n" if args.compact else json_text(out))
+    write_json(sys.stdout, out, compact=args.compact)
     return 0
 
 

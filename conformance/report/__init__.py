@@ -183,7 +183,10 @@ def _run_info(data: RunData) -> dict[str, Any]:
         seed = "random per test (hypothesis prints it for a failure; add --hypothesis-seed=N to fix it)"
     else:
         seed = "—"
+    state = meta.get("state") or ("finished" if meta.get("finished") else "unknown" if meta else "")
     return {"backend": data.backend, "info": first.get("info") or {}, "open_error": first.get("open_error"),
+            "state": state, "ended": meta.get("ended") or meta.get("finished"), "signal": meta.get("signal"),
+            "not_reached": summary.not_reached(meta.get("features"), data.cases, data.tests),
             "host": first.get("host"), "python": first.get("python"), "workers": len(data.runs),
             "profile": profile, "seed": seed, "started": meta.get("started") or first.get("started"),
             "wall_s": meta.get("wall_s"), "command": command, "finished": meta.get("finished"),
@@ -239,6 +242,8 @@ def write_report(report_dir: Path, wall_s: float | None = None, *, final: bool =
     data = load_run(report_dir, allow_empty=True)
     if wall_s is not None:
         data.meta["wall_s"] = wall_s
+    if not final and not data.meta.get("state"):  # a rewrite while plain pytest runs (no run.json says so)
+        data.meta["state"] = "running"
     return render_run(data, report_dir, charts_too=final)
 
 

@@ -25,6 +25,15 @@ def distinct(cases: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return [c for c in cases if not c.get("shrinking")]
 
 
+def not_reached(features: Any, cases: list[dict[str, Any]], tests: list[dict[str, Any]]) -> list[str]:
+    """The run's features (as run.json lists them) of which no test or case was recorded: not reached by a run
+    that stopped early, or with no test for the probes chosen."""
+    if not isinstance(features, list):
+        return []
+    seen = {c.get("feature") for c in cases} | {t.get("feature") for t in tests}
+    return [f for f in features if f not in seen]
+
+
 def totals(cases: list[dict[str, Any]]) -> dict[str, int]:
     """Distinct cases by verdict (shrinking attempts are counted apart, by run_summary)."""
     return dict(Counter(c["status"] for c in distinct(cases)))
