@@ -285,10 +285,8 @@ def vertex_arrays(scene: Scene) -> dict[str, np.ndarray]:
     out = {"positions": np.ascontiguousarray(v.position, dtype=np.float32)}
     if not np.all(v.normal == DEFAULT_NORMAL):
         out["normals"] = np.ascontiguousarray(v.normal, dtype=np.float32)
-    if not np.all(v.color == DEFAULT_COLOR) or scene.color_material.enabled:
-        # with colour material on, the vertices always set their colour: after colour-material stages the
-        # current colour is the last stage's, and Mesa 22.3's glPopAttrib leaves array draws the colour of an
-        # earlier scene's stages (docs/mesa-findings.md)
+    if not np.all(v.color == DEFAULT_COLOR) or scene.color_material.history:
+        # after colour-material stages the current colour is the last stage's: the vertices must set theirs
         out["colors"] = np.ascontiguousarray(v.color, dtype=np.float32)
     return out
 
