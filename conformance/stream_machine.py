@@ -66,11 +66,6 @@ class StreamMachine(RuleBasedStateMachine):
         self.emit("glEnable", "GL_LIGHTING")
         self.emit("glEnable", "GL_LIGHT0")
 
-    @rule()
-    def idle(self) -> None:
-        """A step that makes no call. hypothesis orders rules by their number of arguments and shrinks a step
-        toward the first rule that applies: so the steps a failure does not need become this, not calls."""
-
     # -- lighting state ----------------------------------------------------------------------------------
 
     @precondition(lambda self: self.room())

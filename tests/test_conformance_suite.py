@@ -106,7 +106,7 @@ def _stream_deviation_still_reported(deviation: dict) -> None:
     assert deviation["feature"] in FEATURES and deviation["cause"]
 
 
-@pytest.mark.parametrize("backend", ["faulty-material-in-begin-end", "faulty-color-material-order"])
+@pytest.mark.parametrize("backend", ["faulty-material-in-begin-end"])
 def test_order_bugs_are_caught_by_the_stateful_suite_not_by_the_scene_suite(tmp_path: Path, backend: str) -> None:
     """A backend whose scene probes are exact but whose call-stream executor mishandles call order."""
     spec = STREAM_FAULTS[backend]

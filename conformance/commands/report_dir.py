@@ -106,6 +106,7 @@ def check_writable_file(option: str, path: Path) -> None:
         raise ReportDirError(f"{option} {path}: is a directory, a file name is needed")
     existed = path.exists()
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)  # e.g. --junit inside the --report folder, made by the run
         with path.open("a", encoding="utf-8"):
             pass
     except OSError as exc:
