@@ -118,6 +118,19 @@ def _judge_draws(execution: Execution, result: Any, second_look: DrawJudge | Non
             out.draws.append(entry)
             continue
         shading = draw_shading(d)
+        lit = len(shading.front.primary)  # the vertices of complete primitives (the segments cover no others)
+        stray = np.asarray(sub.vertex_index) >= lit
+        if stray.any():
+            out.problems.append(f"draw {d.ordinal} (call {d.call}): GL returned vertex(es) "
+                                f"{sorted(set(np.asarray(sub.vertex_index)[stray].tolist()))[:8]} of no complete "
+                                f"{d.primitive} primitive")
+            keep = ~stray
+            sub = SimpleNamespace(**{**vars(sub), "colors": sub.colors[keep], "window": sub.window[keep],
+                                     "vertex_index": sub.vertex_index[keep], "polygon": sub.polygon[keep]})
+            if not keep.any():
+                entry.update(status="fail", observed=0, failed=int(stray.sum()), worst_ratio=0.0, mismatches=[])
+                out.draws.append(entry)
+                continue
         j = judge_vertices(d.scene, sub, shading, primitive=d.primitive)
         if j.status >= Status.FAIL and second_look is not None:
             j = second_look(d, sub, j, shading)

@@ -104,10 +104,12 @@ class StreamMachine(RuleBasedStateMachine):
     def color(self, value: tuple) -> None:
         self.emit("glColor4f", *value)
 
-    @precondition(lambda self: self.room())
     @rule(value=normals)
     def normal(self, value: tuple) -> None:
-        self.emit("glNormal3f", *value)
+        """Always a valid step (so that a long stream never leaves hypothesis without one): past MAX_CALLS it
+        makes no call."""
+        if self.room():
+            self.emit("glNormal3f", *value)
 
     @precondition(lambda self: self.room() and "order" in self.groups)
     @rule(face=st.sampled_from(FACES), mode=st.sampled_from(CM_MODES))
