@@ -10,6 +10,8 @@ bits: a tracked property "always" equals the current colour, so there is nothing
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from oracle.calls import Call
@@ -42,6 +44,19 @@ class LightingCalls(MachineBase):
     """The commands of sections 2.7 (current colour and normal) and 2.14."""
 
     # -- current values -----------------------------------------------------------------------------------
+
+    def _values(self, table: str, call: Call, pname: str | None, arg: Any,
+                path: tuple[int, ...]) -> tuple[float, ...] | None:
+        """A glLight* / glLightModel* / glMaterial* call's values, or None after recording why it has none (an
+        error the spec requires, or an argument litmus cannot read, which leaves later draws unjudged)."""
+        parsed = parse(table, call.name, pname, arg)
+        if parsed.unreadable:
+            self.taint(f"{call.name}@{self.top}", f"{parsed.unreadable} (call {self.top})")
+            return None
+        if parsed.error:
+            self.error(path, parsed.error, parsed.why)
+            return None
+        return parsed.values
 
     def _color(self, rgba: tuple[float, ...]) -> None:
         self.state.color = rgba
@@ -83,15 +98,10 @@ class LightingCalls(MachineBase):
                                                 f"GL_LIGHT{self.state.max_lights - 1} (2.14.2)")
             return
         pname = self.enum_name(call.args[1])
-        parsed = parse("light", call.name, pname if pname in LIGHT_SIZES else None, call.args[2])
-        if parsed.unreadable:
-            self.taint(f"{call.name}@{self.top}", f"{parsed.unreadable} (call {self.top})")
-            return
-        if parsed.error:
-            self.error(path, parsed.error, parsed.why)
+        values = self._values("light", call, pname if pname in LIGHT_SIZES else None, call.args[2], path)
+        if values is None:
             return
         light = self.state.lights[index]
-        values = parsed.values
         mv = self.state.modelview
         key = f"GL_LIGHT{index} {pname}"
         if pname == "GL_POSITION":
@@ -116,14 +126,10 @@ class LightingCalls(MachineBase):
         arg = call.args[1]
         if isinstance(arg, str):  # glLightModeli(GL_LIGHT_MODEL_COLOR_CONTROL, GL_SEPARATE_SPECULAR_COLOR)
             arg = self.enum(arg)
-        parsed = parse("light_model", call.name, pname if pname in LIGHT_MODEL_SIZES else None, arg)
-        if parsed.unreadable:
-            self.taint(f"{call.name}@{self.top}", f"{parsed.unreadable} (call {self.top})")
+        v = self._values("light_model", call, pname if pname in LIGHT_MODEL_SIZES else None, arg, path)
+        if v is None:
             return
-        if parsed.error:
-            self.error(path, parsed.error, parsed.why)
-            return
-        st, v = self.state, parsed.values
+        st = self.state
         if pname == "GL_LIGHT_MODEL_AMBIENT":
             st.light_model_ambient = v
         elif pname == "GL_LIGHT_MODEL_LOCAL_VIEWER":
@@ -145,16 +151,12 @@ class LightingCalls(MachineBase):
                                                 "(2.14.2)")
             return
         pname = self.enum_name(call.args[1])
-        parsed = parse("material", call.name, pname if pname in MATERIAL_SIZES else None, call.args[2])
-        if parsed.unreadable:
-            self.taint(f"{call.name}@{self.top}", f"{parsed.unreadable} (call {self.top})")
-            return
-        if parsed.error:
-            self.error(path, parsed.error, parsed.why)
+        values = self._values("material", call, pname if pname in MATERIAL_SIZES else None, call.args[2], path)
+        if values is None:
             return
         st = self.state
         tracked = st.tracked()
-        value = parsed.values if len(parsed.values) > 1 else parsed.values[0]
+        value = values if len(values) > 1 else values[0]
         changed = False
         for face in faces:
             for prop in _MATERIAL_PROPS[pname]:
