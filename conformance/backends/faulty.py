@@ -174,7 +174,8 @@ class ColorMaterialOrder(_FaultyStreams):
     def executor(self) -> type:
         from OpenGL import GL
 
-        from conformance.backends.stream_run import StreamExecutor, read_errors
+        from conformance.backends.gl_errors import error_names
+        from conformance.backends.stream_run import StreamExecutor
 
         cap = enum_value("GL_COLOR_MATERIAL")
 
@@ -201,7 +202,7 @@ class ColorMaterialOrder(_FaultyStreams):
                 elif self.pending and outside and name == "glBegin":
                     self.tracking = (int(GL.glGetIntegerv(GL.GL_COLOR_MATERIAL_FACE)),
                                      int(GL.glGetIntegerv(GL.GL_COLOR_MATERIAL_PARAMETER)))
-                    read_errors()
+                    error_names()
                 super().execute(k, c)
                 if self.pending and self.in_begin and self.compiling is None and name in COLOR_CALLS:
                     rgba = np.asarray(_color_of(c), dtype=np.float32)

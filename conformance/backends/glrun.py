@@ -25,6 +25,7 @@ from OpenGL.raw.GL.VERSION import GL_1_0 as raw10  # noqa: E402
 from OpenGL.raw.GL.VERSION import GL_1_1 as raw11  # noqa: E402
 
 from conformance.backends.base import ProbeResult  # noqa: E402
+from conformance.backends.gl_errors import ERROR_NAMES, error_codes  # noqa: E402
 from conformance.backends.probes import (  # noqa: E402
     UNDRAWN,
     feedback_calls,
@@ -38,9 +39,6 @@ from conformance.glcalls import ArrayRef, GLCall, GLenum, OutBuffer, PointLoop  
 from oracle.calls import CallStream  # noqa: E402
 from oracle.scene import Scene  # noqa: E402
 
-ERROR_NAMES = {0x0500: "GL_INVALID_ENUM", 0x0501: "GL_INVALID_VALUE", 0x0502: "GL_INVALID_OPERATION",
-               0x0503: "GL_STACK_OVERFLOW", 0x0504: "GL_STACK_UNDERFLOW", 0x0505: "GL_OUT_OF_MEMORY",
-               0x0506: "GL_INVALID_FRAMEBUFFER_OPERATION", 0x0507: "GL_CONTEXT_LOST"}
 LIGHT_PARAMS = {"ambient": GL.GL_AMBIENT, "diffuse": GL.GL_DIFFUSE, "specular": GL.GL_SPECULAR,
                 "position": GL.GL_POSITION, "spot_direction": GL.GL_SPOT_DIRECTION,
                 "spot_exponent": GL.GL_SPOT_EXPONENT, "spot_cutoff": GL.GL_SPOT_CUTOFF,
@@ -50,16 +48,6 @@ MATERIAL_PARAMS = {"ambient": GL.GL_AMBIENT, "diffuse": GL.GL_DIFFUSE, "specular
                    "emission": GL.GL_EMISSION, "shininess": GL.GL_SHININESS}
 _POINTERS = {"glVertexPointer", "glNormalPointer", "glColorPointer", "glTexCoordPointer"}
 _FLOAT_P = ctypes.POINTER(ctypes.c_float)
-
-
-def _errors() -> list[int]:
-    out = []
-    for _ in range(16):  # an implementation may keep one flag per error kind
-        err = int(GL.glGetError())
-        if err == GL.GL_NO_ERROR:
-            break
-        out.append(err)
-    return out
 
 
 class Executor:
@@ -118,7 +106,7 @@ class Executor:
                 self._call(call)
             except gl_error.GLError as exc:  # error checking left on by someone else's earlier import
                 codes.append(int(exc.err))
-            codes += _errors()
+            codes += error_codes()
             for code in codes:
                 self.errors.append({"call": str(call), "error": ERROR_NAMES.get(code, hex(code)),
                                     "index": offset + k})
@@ -154,7 +142,7 @@ def query_state(scene: Scene, max_lights: int) -> dict[str, Any]:
     }
     state = {"max_lights": max_lights, "lights": lights, "material": material, "light_model": light_model,
              "lighting": bool(GL.glIsEnabled(GL.GL_LIGHTING))}
-    leftover = _errors()
+    leftover = error_codes()
     if leftover:
         state["query_errors"] = [ERROR_NAMES.get(c, hex(c)) for c in leftover]
     return state
@@ -182,7 +170,7 @@ class _Framebuffers:
                 GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, internal, width, height)
                 GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, attachment, GL.GL_RENDERBUFFER, rb)
             complete = GL.glCheckFramebufferStatus(GL.GL_FRAMEBUFFER) == GL.GL_FRAMEBUFFER_COMPLETE
-            _errors()
+            error_codes()
             self.cache[key] = (fbo, color, depth) if complete else None
         entry = self.cache[key]
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, entry[0] if entry else 0)
@@ -228,7 +216,7 @@ class GLBackend:
         self.name = name
         self.fbos = _Framebuffers()
         self.max_lights = int(GL.glGetIntegerv(GL.GL_MAX_LIGHTS))
-        _errors()
+        error_codes()
 
     def describe(self) -> dict[str, Any]:
         def text(e: int) -> str:
@@ -238,7 +226,7 @@ class GLBackend:
         count = int(GL.glGetIntegerv(GL.GL_NUM_EXTENSIONS))
         ext = [GL.glGetStringi(GL.GL_EXTENSIONS, i).decode() for i in range(count)] if count else \
             text(GL.GL_EXTENSIONS).split()
-        _errors()
+        error_codes()
         libs = {"PyOpenGL": OpenGL.__version__, "numpy": np.__version__, **_mapped_libraries()}
         info = {"name": self.name, "vendor": text(GL.GL_VENDOR), "renderer": text(GL.GL_RENDERER),
                 "version": text(GL.GL_VERSION), "extensions": ext, "max_lights": self.max_lights,
@@ -262,7 +250,7 @@ class GLBackend:
     # -- one scene ---------------------------------------------------------------------------------------
 
     def _begin(self) -> None:
-        _errors()
+        error_codes()
         GL.glPushAttrib(GL.GL_ALL_ATTRIB_BITS)
         GL.glPushClientAttrib(GL.GL_CLIENT_ALL_ATTRIB_BITS)
         for mode in (GL.GL_PROJECTION, GL.GL_MODELVIEW):
@@ -277,7 +265,7 @@ class GLBackend:
             GL.glMatrixMode(mode)
             GL.glLoadIdentity()
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
-        _errors()
+        error_codes()
 
     def _execute(self, scene: Scene, calls: Sequence[Any]) -> tuple[Executor, dict[str, Any]]:
         ex = Executor()

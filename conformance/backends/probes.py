@@ -199,24 +199,42 @@ class ParsedFeedback:
     problems: list[str]
 
 
-def parse_feedback(buf: np.ndarray, n_vertices: int) -> ParsedFeedback:
-    """Read a GL_4D_COLOR_TEXTURE feedback buffer; ``problems`` lists whatever does not make sense."""
+@dataclass
+class FeedbackWalk:
+    """A GL_4D_COLOR_TEXTURE feedback buffer token by token: every emitted vertex, in order."""
+
+    data: np.ndarray  # (M, FEEDBACK_VERTEX_FLOATS) float64: x y z w, r g b a, s t r q
+    polygon: np.ndarray  # (M,) the emitted primitive each belongs to (index into tokens)
+    markers_before: np.ndarray  # (M,) how many pass-through tokens came before it
+    tokens: list[str]  # one per emitted primitive
+    markers: list[float]  # the value of each pass-through token, in order
+    problems: list[str]  # an unknown token, a buffer ending inside a token
+
+
+def walk_feedback(buf: np.ndarray) -> FeedbackWalk:
+    """Read a GL_4D_COLOR_TEXTURE feedback buffer up to its end or the first thing that makes no sense."""
     rows: list[np.ndarray] = []
     prim: list[int] = []
+    before: list[int] = []
     tokens: list[str] = []
+    markers: list[float] = []
     problems: list[str] = []
     i, size = 0, len(buf)
     while i < size:
         token = TOKENS.get(int(buf[i]))
         i += 1
         if token is None:
-            problems.append(f"unknown feedback token {buf[i - 1]!r} at float {i - 1}")
+            problems.append(f"unknown feedback token {float(buf[i - 1])!r} at float {i - 1}")
             break
         if token == "pass_through":
+            if i >= size:
+                problems.append("feedback buffer ends inside a pass-through token")
+                break
+            markers.append(float(buf[i]))
             i += 1
             continue
         if token == "polygon":
-            count = int(buf[i])
+            count = int(buf[i]) if i < size else 0
             i += 1
         else:
             count = 2 if token in ("line", "line_reset") else 1
@@ -226,9 +244,18 @@ def parse_feedback(buf: np.ndarray, n_vertices: int) -> ParsedFeedback:
             break
         rows.append(buf[i:end].reshape(count, FEEDBACK_VERTEX_FLOATS))
         prim += [len(tokens)] * count
+        before += [len(markers)] * count
         tokens.append(token)
         i = end
     data = np.concatenate(rows).astype(np.float64) if rows else np.zeros((0, FEEDBACK_VERTEX_FLOATS))
+    return FeedbackWalk(data, np.asarray(prim, dtype=np.int64), np.asarray(before, dtype=np.int64), tokens,
+                        markers, problems)
+
+
+def parse_feedback(buf: np.ndarray, n_vertices: int) -> ParsedFeedback:
+    """Read a GL_4D_COLOR_TEXTURE feedback buffer; ``problems`` lists whatever does not make sense."""
+    walk = walk_feedback(buf)
+    data, prim, tokens, problems = walk.data, walk.polygon, walk.tokens, walk.problems
     s = data[:, 8]
     index = np.rint(s).astype(np.int64)
     if np.any(index != s) or np.any((index < 0) | (index >= n_vertices)):
@@ -237,8 +264,7 @@ def parse_feedback(buf: np.ndarray, n_vertices: int) -> ParsedFeedback:
     elif n_vertices and len(np.unique(index)) != n_vertices:
         missing = sorted(set(range(n_vertices)) - set(index.tolist()))
         problems.append(f"vertices missing from feedback: {missing[:10]}")
-    return ParsedFeedback(data[:, :3].copy(), data[:, 4:8].copy(), index, np.asarray(prim, dtype=np.int64),
-                          tokens, problems)
+    return ParsedFeedback(data[:, :3].copy(), data[:, 4:8].copy(), index, prim, tokens, problems)
 
 
 # ----------------------------------------------------------------------------------------------------------

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from conformance.backends.probes import FEEDBACK_VERTEX_FLOATS, TOKENS
+from conformance.backends.probes import FEEDBACK_VERTEX_FLOATS, walk_feedback
 from oracle.calls import Call, CallStream, enum_value
 
 DRAW_COMMANDS = ("glBegin", "glDrawArrays", "glDrawElements")
@@ -148,44 +148,10 @@ class StreamFeedback:
 def parse_stream_feedback(buf: np.ndarray) -> StreamFeedback:
     """Read a GL_4D_COLOR_TEXTURE feedback buffer holding a whole stream; ``problems`` lists what makes no
     sense (an unknown token, a buffer ending inside a primitive)."""
-    rows: list[np.ndarray] = []
-    prim: list[int] = []
-    draw_of: list[int] = []
-    tokens: list[str] = []
-    markers: list[float] = []
-    problems: list[str] = []
-    i, size = 0, len(buf)
-    while i < size:
-        token = TOKENS.get(int(buf[i]))
-        i += 1
-        if token is None:
-            problems.append(f"unknown feedback token {float(buf[i - 1])!r} at float {i - 1}")
-            break
-        if token == "pass_through":
-            if i >= size:
-                problems.append("feedback buffer ends inside a pass-through token")
-                break
-            markers.append(float(buf[i]))
-            i += 1
-            continue
-        if token == "polygon":
-            count = int(buf[i]) if i < size else 0
-            i += 1
-        else:
-            count = 2 if token in ("line", "line_reset") else 1
-        end = i + count * FEEDBACK_VERTEX_FLOATS
-        if end > size:
-            problems.append(f"feedback buffer ends inside a {token} token")
-            break
-        rows.append(buf[i:end].reshape(count, FEEDBACK_VERTEX_FLOATS))
-        prim += [len(tokens)] * count
-        draw_of += [len(markers) - 1] * count
-        tokens.append(token)
-        i = end
-    data = np.concatenate(rows).astype(np.float64) if rows else np.zeros((0, FEEDBACK_VERTEX_FLOATS))
-    return StreamFeedback(data[:, :3].copy(), data[:, 4:8].copy(), untag(data[:, 8], data[:, 9]),
-                          np.asarray(prim, dtype=np.int64), np.asarray(draw_of, dtype=np.int64), tokens, markers,
-                          problems)
+    walk = walk_feedback(buf)
+    data = walk.data
+    return StreamFeedback(data[:, :3].copy(), data[:, 4:8].copy(), untag(data[:, 8], data[:, 9]), walk.polygon,
+                          walk.markers_before - 1, walk.tokens, walk.markers, walk.problems)
 
 
 @dataclass

@@ -35,6 +35,7 @@ from OpenGL import error as gl_error
 from OpenGL.raw.GL.VERSION import GL_1_0, GL_1_1, GL_1_2, GL_1_3, GL_1_4, GL_1_5, GL_2_0, GL_2_1
 
 from conformance.backends.base import ProbeResult
+from conformance.backends.gl_errors import error_names
 from conformance.backends.stream_feedback import (
     VERTEX_CALLS,
     feedback_floats,
@@ -75,9 +76,6 @@ CLIENT_ARRAYS = (
     (GL.GL_INDEX_ARRAY, GL.GL_INDEX_ARRAY_POINTER),
 )
 """The fixed-function client arrays a draw reads when enabled, and the query of each one's pointer."""
-ERROR_NAMES = {0x0500: "GL_INVALID_ENUM", 0x0501: "GL_INVALID_VALUE", 0x0502: "GL_INVALID_OPERATION",
-               0x0503: "GL_STACK_OVERFLOW", 0x0504: "GL_STACK_UNDERFLOW", 0x0505: "GL_OUT_OF_MEMORY",
-               0x0506: "GL_INVALID_FRAMEBUFFER_OPERATION", 0x0507: "GL_CONTEXT_LOST"}
 _QUERIES = ("glGetLightfv", "glGetMaterialfv", "glGetFloatv")
 _COMPILE_MODES = (GL.GL_COMPILE, GL.GL_COMPILE_AND_EXECUTE)
 
@@ -111,14 +109,6 @@ def unchecked() -> Iterator[None]:
         checker._currentChecker = saved
 
 
-def read_errors() -> list[str]:
-    out = []
-    for _ in range(16):  # an implementation may keep one flag per error kind
-        err = int(GL_1_0.glGetError())
-        if err == GL.GL_NO_ERROR:
-            break
-        out.append(ERROR_NAMES.get(err, hex(err)))
-    return out
 
 
 def _integer(pname: int) -> int:
@@ -186,7 +176,7 @@ class StreamExecutor:
 
     def _record_errors(self, k: int, what: object, injected: bool = False,
                        span: tuple[int, int] | None = None) -> None:
-        for err in read_errors():
+        for err in error_names():
             entry: dict[str, Any] = {"index": k, "call": str(what), "error": err}
             if span is not None:
                 entry["span"] = list(span)
@@ -238,12 +228,12 @@ class StreamExecutor:
             GL_1_0.glPopAttrib()
         for _ in range(_integer(GL.GL_CLIENT_ATTRIB_STACK_DEPTH) - self._base_depths[1]):
             GL_1_1.glPopClientAttrib()
-        read_errors()
+        error_names()
 
     def delete_lists(self) -> None:
         for name in sorted(self.lists):
             GL_1_0.glDeleteLists(name, 1)
-        read_errors()
+        error_names()
 
     def execute(self, k: int, c: Call) -> None:
         """Execute call k (marked in pass 1), or record why it is not executed."""
@@ -436,7 +426,7 @@ def _reset_current() -> None:
     GL_1_0.glColor4f(1.0, 1.0, 1.0, 1.0)
     GL_1_0.glNormal3f(0.0, 0.0, 1.0)
     GL_1_0.glGetFloatv(GL.GL_CURRENT_COLOR, (GL.GLfloat * 4)())
-    read_errors()
+    error_names()
 
 
 def _prepare(backend: Any, viewport: tuple[int, int, int, int]) -> None:
@@ -446,7 +436,7 @@ def _prepare(backend: Any, viewport: tuple[int, int, int, int]) -> None:
     GL_1_0.glLoadIdentity()
     GL_1_0.glMatrixMode(GL.GL_MODELVIEW)
     GL_1_0.glViewport(*viewport)
-    read_errors()
+    error_names()
 
 
 def _feedback_pass(backend: Any, stream: CallStream, executor: type[StreamExecutor],
@@ -458,7 +448,7 @@ def _feedback_pass(backend: Any, stream: CallStream, executor: type[StreamExecut
     try:
         GL_1_0.glFeedbackBuffer(floats, GL.GL_4D_COLOR_TEXTURE, buf.ctypes.data_as(ctypes.c_void_p))
         GL_1_0.glRenderMode(GL.GL_FEEDBACK)
-        read_errors()
+        error_names()
         ex.run()
         ex.finish()
         count = int(GL_1_0.glRenderMode(GL.GL_RENDER))
@@ -488,7 +478,7 @@ def _image_pass(backend: Any, stream: CallStream, executor: type[StreamExecutor]
         out = np.empty((height, width, 4), dtype=dtype)
         GL_1_0.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
         GL_1_0.glReadPixels(0, 0, width, height, GL.GL_RGBA, gl_type, out.ctypes.data_as(ctypes.c_void_p))
-        read_errors()
+        error_names()
         return out
     finally:
         backend._end()
