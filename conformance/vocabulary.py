@@ -73,8 +73,9 @@ STREAM_PROBE = "calls"
 PROBES = ("feedback", "point", "image")
 """How a backend is read: feedback-mode vertex colours, one-pixel points in a float framebuffer, an image."""
 VERTEX_PROBES = ("feedback", "point")
-CHECKS = (*PROBES, "state")
-"""What a recorded case judged: one of the probes, or the state GL reports back (glGet*)."""
+CHECKS = (*PROBES, STREAM_PROBE, "state")
+"""What a recorded case judged: one of the probes (a call stream's: "calls"), or the state GL reports back
+(glGet*). The report's matrix has a column for each."""
 
 PROBE_STATUSES = ("ok", "crash", "timeout", "gl-error", "unsupported", "error")
 """What a backend says of one probe of one scene."""
