@@ -10,8 +10,11 @@ Profiles: ``--hypothesis-profile dev|ci|thorough|calibrate`` (calibrate: 1000 de
 
 from __future__ import annotations
 
+import inspect
 import os
 import sys
+from collections.abc import Iterable, Iterator, MutableSet
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -138,10 +141,15 @@ def freeze_hypothesis_constants() -> bool:
     own tests. Frozen to the literals of SCENE_DOMAIN_MODULES once collection has imported every suite module,
     the examples are the same for any selection of features, however the suite is started, and whatever the
     rest of litmus's code contains. (Private hypothesis API, 6.1xx; without it hypothesis's own rule stays.)
+
+    Each module's literals are read from its source, never from hypothesis's cache of them
+    (``.hypothesis/constants``): the cache lists them in another order than the source walk, and hypothesis
+    picks a literal by its position, so a checkout's first run would draw other examples than every later one.
+    Strings and bytes (whose set order follows the per-process hash seed) are put in sorted order.
     """
     try:
         from hypothesis.internal.conjecture import providers
-        from hypothesis.internal.constants_ast import Constants, constants_from_module
+        from hypothesis.internal.constants_ast import Constants, _constants_from_source
     except ImportError:  # pragma: no cover
         return False
     current = getattr(providers, "_get_local_constants", None)
@@ -152,7 +160,8 @@ def freeze_hypothesis_constants() -> bool:
     frozen = Constants()
     for name, module in sorted(sys.modules.items()):
         if module is not None and any(name == p or name.startswith(p + ".") for p in SCENE_DOMAIN_MODULES):
-            frozen |= constants_from_module(module)
+            frozen |= _module_constants(module, _constants_from_source)
+    frozen.strings, frozen.bytes = _SortedSet(frozen.strings), _SortedSet(frozen.bytes)
 
     def frozen_constants():  # -> hypothesis's private Constants
         return frozen
@@ -161,6 +170,37 @@ def freeze_hypothesis_constants() -> bool:
     providers._get_local_constants = frozen_constants
     providers.CONSTANTS_CACHE.cache.clear()
     return True
+
+
+def _module_constants(module: Any, from_source: Any) -> Any:
+    """The literals hypothesis finds in ``module``'s source, walked in source order (hypothesis's Constants)."""
+    try:
+        source = Path(inspect.getsourcefile(module) or "").read_bytes()
+        return from_source(source, limit=True)
+    except (OSError, TypeError, SyntaxError, RecursionError):
+        return from_source(b"", limit=True)
+
+
+class _SortedSet(MutableSet):
+    """A set that iterates in sorted order, whatever the hash seed."""
+
+    def __init__(self, items: Iterable[Any] = ()) -> None:
+        self._items = dict.fromkeys(sorted(items))
+
+    def __contains__(self, item: object) -> bool:
+        return item in self._items
+
+    def __iter__(self) -> Iterator[Any]:
+        return iter(self._items)
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def add(self, item: Any) -> None:
+        self._items = dict.fromkeys(sorted([*self._items, item]))
+
+    def discard(self, item: Any) -> None:
+        self._items.pop(item, None)
 
 
 @pytest.hookimpl(hookwrapper=True)
