@@ -24,12 +24,14 @@ HANGS_LATER = "tests.reliability_backends:HangsLater"
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc; PR_SET_PDEATHSIG")
 
 
-def start_run(report: Path, backend: str, features: str, *extra: str, slow_s: float = 0.2) -> subprocess.Popen:
+def start_run(report: Path, backend: str, features: str, *extra: str, slow_s: float = 0.2,
+              hang_after: int = 40) -> subprocess.Popen:
     """``litmus run`` as a real process of its own (its output in files beside the report; a HangsLater backend
     marks ``<report>.hanging`` when it starts to hang)."""
     report.parent.mkdir(parents=True, exist_ok=True)
     log = (report.parent / f"{report.name}.log").open("w")
-    env = {**os.environ, "LITMUS_TEST_SLOW_S": str(slow_s), "LITMUS_TEST_HANG_MARK": str(hang_mark(report))}
+    env = {**os.environ, "LITMUS_TEST_SLOW_S": str(slow_s), "LITMUS_TEST_HANG_MARK": str(hang_mark(report)),
+           "LITMUS_TEST_HANG_AFTER": str(hang_after)}
     return subprocess.Popen([sys.executable, "-m", "conformance.commands", "run", "--backend", backend, "--features",
                              features, "--profile", "dev", "--report", str(report), *extra], cwd=ROOT, stdout=log,
                             stderr=subprocess.STDOUT, env=env)
@@ -72,6 +74,22 @@ def workers_of(pid: int) -> list[int]:
     return out
 
 
+def descendants_of(pid: int) -> list[int]:
+    """Every process below ``pid``: xdist workers, their GL workers, the report watcher."""
+    children: dict[int, list[int]] = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            children.setdefault(int(stat.read_text().rsplit(")", 1)[1].split()[1]), []).append(int(stat.parent.name))
+        except (OSError, IndexError, ValueError):
+            continue
+    out, todo = [], [pid]
+    while todo:
+        below = children.get(todo.pop(), [])
+        out += below
+        todo += below
+    return out
+
+
 def case_records(report: Path) -> list[dict]:
     records = []
     for line in (report / "results.jsonl").read_text().splitlines():
@@ -111,7 +129,7 @@ def test_items1_2_signals_end_runs_cleanly_and_sigkill_leaves_an_up_to_date_repo
     and leave a report with every record."""
     signals = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGKILL)
     features = "ambient_light,ambient_scene,diffuse,emission,specular_exponent"  # run in this order
-    runs = {s: start_run(tmp_path / s.name, HANGS_LATER, features, "--probe", "point") for s in signals}
+    runs = {s: start_run(tmp_path / s.name, HANGS_LATER, features, "--probe", "point", "-n", "0") for s in signals}
     workers: dict[signal.Signals, list[int]] = {}
     try:
         for s, proc in runs.items():
@@ -182,3 +200,40 @@ def test_item3_two_runs_never_share_a_report_folder(tmp_path: Path, capsys: pyte
     assert replaced.returncode == 0, replaced.stderr[-2000:]
     assert not (report / "features" / "stale.html").exists()
     assert {r["backend"] for r in case_records(report)} == {"oracle"}
+
+
+def test_signals_end_a_run_spread_over_xdist_workers_and_leave_no_process(tmp_path: Path) -> None:
+    """The default run on two CPUs is two xdist workers, each with a GL worker of its own: SIGTERM ends it like
+    one process (128 + 15, report "interrupted"), SIGKILL of the run still takes every process below it."""
+    features = "ambient_light,ambient_scene,diffuse,emission,specular_exponent"
+    runs = {s: start_run(tmp_path / s.name, HANGS_LATER, features, "--probe", "point", "-n", "2", hang_after=10)
+            for s in (signal.SIGTERM, signal.SIGKILL)}
+    below: dict[signal.Signals, list[int]] = {}
+    try:
+        for s, proc in runs.items():
+            report = tmp_path / s.name
+            wait_for(lambda r=report, p=proc: hang_mark(r).exists() or p.poll() is not None, 120,
+                     f"a worker of the {s.name} run to hang")
+            assert proc.poll() is None, (report.parent / f"{report.name}.log").read_text()[-2000:]
+            below[s] = descendants_of(proc.pid)
+            assert workers_of_any(below[s]), f"no GL worker below the {s.name} run's xdist workers"
+            proc.send_signal(s)
+        for s, proc in runs.items():
+            proc.wait(timeout=60)
+            wait_for(lambda s=s: not any(alive(w) for w in below[s]), 30, f"every process of the {s.name} run to end")
+    finally:
+        for proc in runs.values():
+            if proc.poll() is None:
+                proc.kill()
+        for pid in (w for ws in below.values() for w in ws if alive(w)):
+            os.kill(pid, signal.SIGKILL)
+    assert runs[signal.SIGTERM].returncode == 128 + signal.SIGTERM
+    assert json.loads((tmp_path / "SIGTERM" / "run.json").read_text())["state"] == "interrupted"
+    assert runs[signal.SIGKILL].returncode == -signal.SIGKILL
+    wait_for(lambda: lock_free(tmp_path / "SIGKILL"), 60, "the killed run's watcher to finish")
+    assert json.loads((tmp_path / "SIGKILL" / "run.json").read_text())["state"] == "killed"
+
+
+def workers_of_any(pids: list[int]) -> list[int]:
+    """The GL worker processes among ``pids``' children."""
+    return [w for pid in pids for w in workers_of(pid)]

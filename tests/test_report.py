@@ -33,7 +33,8 @@ from tests.report_backends import CRASH_MESSAGE
 
 ROOT = Path(__file__).resolve().parent.parent
 BROKEN = "tests.report_backends:PhongCrashingOnEmission"
-QUICK = ["--profile", "dev", "--pytest-args", "-p tests.report_backends --hypothesis-profile report-quick"]
+# one process (-n 0): these tests read, tear and splice results.jsonl, the file of a run without xdist workers
+QUICK = ["--profile", "dev", "-n", "0", "--pytest-args", "-p tests.report_backends --hypothesis-profile report-quick"]
 BROKEN_FEATURES = "specular_exponent,shading_interpolation,emission"
 MESA_FEATURES = "specular_exponent,shading_interpolation,spot_cutoff"
 

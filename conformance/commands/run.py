@@ -33,7 +33,8 @@ def add_subcommand(sub: Any) -> None:
                    help="delete the earlier run in --report DIR (results, pages, scenes) before this one starts")
     p.add_argument("--junit", default=None, metavar="FILE", help="also write JUnit XML")
     p.add_argument("-n", "--workers", default=None,
-                   help="pytest-xdist workers (e.g. 2 or auto; needs pytest-xdist: pip install pytest-xdist)")
+                   help="pytest-xdist workers: a number, auto or 0 (one process). Default: one per CPU this "
+                   "process may use, at most 4, when more than one feature runs; one process otherwise")
     p.add_argument("--pytest-args", default="", help="extra arguments passed to pytest, as one string")
     add_expectation_arguments(p)
     p.set_defaults(func=run_command)
@@ -92,14 +93,30 @@ def _workers_problem(workers: str | None) -> str:
     """Why ``-n`` cannot be used, or ""."""
     import importlib.util
 
-    if not workers:
+    if not workers or workers == "0":
         return ""
     if importlib.util.find_spec("xdist") is None:
-        return (f"-n {workers} needs pytest-xdist, which is not installed: pip install pytest-xdist (or install litmus "
-                "with its dev extra), or leave out -n")
+        return (f"-n {workers} needs pytest-xdist, which is not installed: pip install pytest-xdist (a dependency "
+                "of litmus), or give -n 0")
     if workers not in ("auto", "logical") and not workers.isdigit():
         return f"-n {workers}: a number of workers, auto or logical (as pytest-xdist takes them)"
     return ""
+
+
+MAX_DEFAULT_WORKERS = 4
+"""Beyond this many xdist workers the ci profile's 60 tests gain little: each worker starts its own GL worker."""
+
+
+def default_workers(features: list[str]) -> str | None:
+    """The -n a run gets when none is given: one worker per usable CPU (at most MAX_DEFAULT_WORKERS) when more
+    than one feature runs and pytest-xdist is installed; None (one process) otherwise. Each test's examples and
+    verdicts do not depend on the worker that runs it (tests/test_run_determinism.py)."""
+    import importlib.util
+
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    if cpus < 2 or len(features) == 1 or importlib.util.find_spec("xdist") is None:
+        return None
+    return str(min(cpus, MAX_DEFAULT_WORKERS))
 
 
 def usage_problem(args: argparse.Namespace, features: list[str]) -> str:
@@ -129,6 +146,7 @@ def run_command(args: argparse.Namespace) -> int:
     if problem:
         print(f"litmus run: {problem}", file=sys.stderr)
         return 2
+    workers = args.workers if args.workers is not None else default_workers(features)
     stamp = time.strftime("%Y%m%d-%H%M%S")
     safe_backend = "".join(c if c.isalnum() or c in "-_." else "_" for c in args.backend)
     report_dir = Path(args.report or Path("reports") / f"{stamp}-{safe_backend}")
@@ -144,6 +162,7 @@ def run_command(args: argparse.Namespace) -> int:
         "backend": args.backend, "profile": args.profile, "features": features or list(FEATURES),
         "expectations": expectations.run_record(args.allow_fixed),
         "probes": args.probe or list(PROBES), "command": " ".join(shlex.quote(c) for c in command),
+        "workers": int(workers) if workers and workers.isdigit() else workers or 0,
         "started": time.time(), "state": "running", "pid": os.getpid(), "litmus_version": package_version("litmus"),
         "libraries": {name: package_version(name) for name in ("numpy", "hypothesis", "pytest", "PyOpenGL", "mpmath")},
     }
@@ -159,8 +178,8 @@ def run_command(args: argparse.Namespace) -> int:
         pytest_args += ["-m", " or ".join(features)]
     if args.junit:
         pytest_args += ["--junitxml", args.junit]
-    if args.workers:
-        pytest_args += ["-n", str(args.workers)]
+    if workers and workers != "0":
+        pytest_args += ["-n", str(workers)]
     if args.expectations:
         pytest_args += ["--litmus-expectations", args.expectations]
     if args.no_expectations:
