@@ -86,7 +86,16 @@ def test_quick_bench_measures_every_method_and_charts_it(quick_bench: tuple) -> 
     expected = [rows[i]["name"] for i in pareto_front([(r["speed"], max(r["max_error"], 1e-18)) for r in rows])]
     assert bench["pareto_front"] == expected and "mpmath reference" in expected
     # charts: every manifest entry is a real SVG with a computed caption; the --chart file is a PNG
-    assert {m["file"] for m in manifest} >= {"pareto.svg", "tessellation.svg", *(f"sweep-{n}.svg" for n in SWEEPS)}
+    # the suite's own throughput: every measurable GL method judged end to end, slower than its probe alone
+    for probe in ("feedback", "point", "image"):
+        judged, raw = thr[f"osmesa-llvmpipe {probe}"]["judged"], thr[f"osmesa-llvmpipe {probe}"]["scenes_per_s"]
+        assert judged["cases"] == sum(judged["verdicts"].values()) > 0
+        assert 0 < judged["judged_cases_per_s"] < raw["max"]
+        assert 0.99 < sum(judged["share"].values()) <= 1.0
+    assert {"pass"} <= set(thr["osmesa-llvmpipe point"]["judged"]["verdicts"])
+    assert {"pass"} <= set(thr["osmesa-llvmpipe image"]["judged"]["verdicts"])
+    assert {m["file"] for m in manifest} >= {"pareto.svg", "judged.svg", "tessellation.svg",
+                                             *(f"sweep-{n}.svg" for n in SWEEPS)}
     for m in manifest:
         assert ET.parse(out / "bench" / m["file"]).getroot().tag.endswith("svg")
         assert m["title"] and any(ch.isdigit() for ch in m["caption"])

@@ -11,7 +11,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-__all__ = ["ERROR_FLOOR", "pareto_chart", "pareto_front", "sweep_chart", "tessellation_chart"]
+__all__ = ["ERROR_FLOOR", "judged_chart", "pareto_chart", "pareto_front", "sweep_chart", "tessellation_chart"]
 
 ERROR_FLOOR = 1e-18  # where an error of exactly 0 is drawn on a log axis
 
@@ -65,6 +65,25 @@ def pareto_chart(rows: Sequence[dict[str, Any]], path: Path) -> list[str]:
     ax.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
     _save(fig, path)
     return [rows[i]["name"] for i in front]
+
+
+def judged_chart(rows: Sequence[dict[str, Any]], path: Path) -> None:
+    """Per GL method, judged cases per second (the suite's own throughput) beside the probe's scenes per second
+    alone, log scale: the gap is the oracle's bounds and the judge."""
+    fig, ax = plt.subplots(figsize=(9, 0.5 + 0.45 * len(rows)))
+    ys = range(len(rows))
+    ax.barh([y + 0.2 for y in ys], [r["probe_only"] for r in rows], height=0.4, color="tab:gray",
+            label="probe alone (scenes/s)")
+    ax.barh([y - 0.2 for y in ys], [r["judged"] for r in rows], height=0.4, color="tab:blue",
+            label="judged cases/s: scene, probe, oracle with bounds, verdict")
+    ax.set_yticks(list(ys), [r["name"] for r in rows], fontsize=8)
+    ax.invert_yaxis()
+    ax.set_xscale("log")
+    ax.set_xlabel("per second (one scene per round trip)")
+    ax.set_title("The suite's own throughput")
+    ax.grid(True, axis="x", which="major", alpha=0.3)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+    _save(fig, path)
 
 
 def sweep_chart(summary: dict[str, Any], path: Path) -> None:

@@ -22,6 +22,7 @@ import numpy as np
 
 from conformance.measure import BENCH_BACKENDS, BENCH_PARTS, charts, sweeps, tessellation, throughput
 from conformance.measure import method_accuracy as acc
+from conformance.measure.judged_cases import judged_scenes, measure_judged
 from conformance.measure.methods import MODEL_METHODS, GLMethod, close_gl_methods, open_gl_methods
 from conformance.vocabulary import PROBES
 
@@ -197,6 +198,8 @@ def _throughput(cfg: Config, gl_methods: list[GLMethod]) -> dict[str, Any]:
     for m in gl_methods:
         rows[m.name] = {"unavailable": m.unavailable} if m.unavailable else \
             throughput.measure_gl(m, large, smalls, cfg.repeat)
+        if not m.unavailable:
+            rows[m.name]["judged"] = measure_judged(m, judged_scenes(cfg.small_scenes, m.probe, cfg.seed))
     base = rows["oracle float64"]
     for row in rows.values():
         if "vertex_lights_per_s" in row:
@@ -281,6 +284,16 @@ def text_table(result: dict[str, Any]) -> str:
                          f"{_fmt(t.get('scenes_ratio_to_float64')):>7} {_fmt(whole.get('max_abs')):>9} "
                          f"{_fmt(whole.get('p99_abs')):>9} {_fmt(whole.get('max_ulp32')):>10} "
                          f"{_fmt(hard.get('max_abs')):>9}")
+        judged = {name: t["judged"] for name, t in thr_rows.items() if "judged_cases_per_s" in t.get("judged", {})}
+        if judged:
+            lines.append(f"{'judged cases (suite)':<26} {'cases/s':>9} {'probe-only scenes/s':>20} {'probe':>6} "
+                         f"{'oracle':>7} {'judge':>6}  verdicts")
+        for name, j in judged.items():
+            raw = thr_rows[name].get("scenes_per_s", {}).get("median")
+            share = j["share"]
+            lines.append(f"{name:<26} {_fmt(j['judged_cases_per_s']):>9} {_fmt(raw):>20} {share['probe']:>6.0%} "
+                         f"{share['oracle']:>7.0%} {share['judge']:>6.0%}  "
+                         + ", ".join(f"{k} {v}" for k, v in sorted(j["verdicts"].items())))
         if "accuracy" in result:
             lines.append(f"accuracy input: {result['accuracy']['scenes']} scenes ({result['accuracy']['regions']}), "
                          f"{result['accuracy']['quantity']}")
@@ -327,6 +340,26 @@ def pareto_caption(result: dict[str, Any], front: list[str]) -> str:
     return "; ".join(parts) + "."
 
 
+def judged_rows(result: dict[str, Any]) -> list[dict[str, Any]]:
+    """Per GL method: judged cases/s (scene -> probe -> oracle with bounds -> verdict) beside its probe-only
+    scenes/s, for the chart."""
+    rows = []
+    for name, t in result.get("throughput", {}).get("methods", {}).items():
+        j = t.get("judged", {})
+        if "judged_cases_per_s" in j and "scenes_per_s" in t:
+            rows.append({"name": name, "judged": j["judged_cases_per_s"], "probe_only": t["scenes_per_s"]["median"],
+                         "share": j["share"], "cases": j["cases"]})
+    return rows
+
+
+def judged_caption(rows: list[dict[str, Any]]) -> str:
+    parts = [f"{r['name']} judges {r['judged']:.3g} cases/s against {r['probe_only']:.3g} scenes/s for the probe "
+             f"alone (of a case's time: probe {r['share']['probe']:.0%}, oracle with bounds "
+             f"{r['share']['oracle']:.0%}, judge {r['share']['judge']:.0%})" for r in rows]
+    return ("One scene per round trip, as a suite test sends them, whole-domain draws (image: the lecture spheres); "
+            + "; ".join(parts) + ".")
+
+
 def sweep_caption(s: dict[str, Any]) -> str:
     w = s["worst_unflagged"]
     gl = next((m for m in w if m not in {mm.name for mm in MODEL_METHODS}), None)
@@ -370,6 +403,11 @@ def write_outputs(result: dict[str, Any], bench_dir: Path) -> list[dict[str, str
         result["pareto_front"] = front
         manifest.append({"file": "pareto.svg", "title": "Speed against accuracy",
                          "caption": pareto_caption(result, front)})
+    judged = judged_rows(result)
+    if judged:
+        charts.judged_chart(judged, bench_dir / "judged.svg")
+        manifest.append({"file": "judged.svg", "title": "The suite's own throughput",
+                         "caption": judged_caption(judged)})
     for name, s in result.get("sweeps", {}).items():
         charts.sweep_chart(s, bench_dir / f"sweep-{name}.svg")
         manifest.append({"file": f"sweep-{name}.svg", "title": s["title"], "caption": sweep_caption(s)})
