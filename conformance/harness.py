@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from conformance.capabilities import FULL, Capabilities, capabilities_of
 from conformance.expectations import NONE as NO_EXPECTATIONS
 from conformance.expectations import Deviation, Expectations
 from conformance.judge import (
@@ -31,7 +32,7 @@ from conformance.judge import (
 )
 from conformance.known import recognise
 from conformance.stream_judge import StreamJudgement, judge_stream
-from conformance.vocabulary import STREAM_PROBE, VERTEX_PROBES, Status
+from conformance.vocabulary import STREAM_FEATURES, STREAM_PROBE, VERTEX_PROBES, Status
 from oracle.calls import CallStream, stream_to_json, to_c
 from oracle.scene import Scene
 from oracle.scene_json import scene_to_json
@@ -132,6 +133,32 @@ class Session:
 
         return execute(stream, **self.limits())
 
+    @property
+    def capabilities(self) -> Capabilities:
+        """What the backend's API has (conformance/capabilities.py); all of GL 2.1 when it did not start."""
+        backend = self.backend
+        return capabilities_of(backend.describe()) if backend is not None else FULL
+
+    def as_sent(self, scene: Scene, probe: str, exact: bool = False) -> tuple[Scene, str | None]:
+        """The scene as this backend receives it, and why it cannot be sent at all (None if it can).
+
+        What the API lacks is never sent. A backend whose lighting goes through OpenGL ES's 16.16 ``x`` entry
+        points (``describe()["call_style"] == "fixed"``) receives the scene with every number rounded to 16.16,
+        and that is the scene judged; ``exact``: the scene must already be representable (state checks compare
+        the values as the test set them)."""
+        capabilities = self.capabilities
+        reason = capabilities.probe_reason(probe) or capabilities.scene_reason(scene, probe)
+        if reason or self.backend is None or self.backend.describe().get("call_style") != "fixed":
+            return scene, reason
+        from conformance.backends.gles1_fixed import fixed_scene
+
+        fixed = fixed_scene(scene)
+        if fixed is None:
+            return scene, "a value is beyond the range of 16.16 fixed point (+-32768)"
+        if exact and fixed != scene:
+            return scene, "a value is not representable in 16.16 fixed point, and this check compares values as set"
+        return fixed, None
+
     def limits(self) -> dict[str, int]:
         backend = self.backend
         info = backend.describe() if backend is not None else {}
@@ -217,11 +244,18 @@ class Check:
     def check(self, scene: Scene, probes: Sequence[str] = VERTEX_PROBES) -> list[Judgement]:
         """Run the scene through each requested vertex probe, judge, record; raise AssertionError on failure."""
         __tracebackhide__ = True
-        shading = oracle_shading(scene)
+        shaded: tuple[Scene, Any] | None = None  # the oracle once for every probe, while the scene sent is the same
         judgements = []
         for probe in (p for p in probes if p in self.session.probes):
-            result = self.session.run_probe(probe, scene)
-            judgements.append(self._judged(scene, judge_vertices(scene, result, shading), result, shading))
+            sent, reason = self.session.as_sent(scene, probe)
+            if reason:
+                judgements.append(self.unsupported(sent, probe, reason))
+                continue
+            if shaded is None or shaded[0] != sent:
+                shaded = (sent, oracle_shading(sent))
+            shading = shaded[1]
+            result = self.session.run_probe(probe, sent)
+            judgements.append(self._judged(sent, judge_vertices(sent, result, shading), result, shading))
         failing = [j for j in judgements if j.status >= Status.FAIL]
         if failing:
             self._raise(scene, failing)
@@ -232,6 +266,9 @@ class Check:
         __tracebackhide__ = True
         if "image" not in self.session.probes:
             return None
+        scene, reason = self.session.as_sent(scene, "image")
+        if reason:
+            return self.unsupported(scene, "image", reason)  # type: ignore[return-value]
         result = self.session.run_probe("image", scene, size=size)
         shading = oracle_shading(scene)
         judgement = self._judged(scene, judge_image(scene, result, shading), result, shading)
@@ -247,7 +284,13 @@ class Check:
         error is a failure. Numbers match within ``abs_ + rel * |expected|``.
         """
         __tracebackhide__ = True
-        result = self.session.run_probe("point", scene)
+        sent, reason = self.session.as_sent(scene, "point", exact=True)
+        if reason:
+            self.unsupported(scene, "state", reason)
+            return None
+        capabilities = self.session.capabilities
+        expected = {path: want for path, want in expected.items() if capabilities.reports(path)}
+        result = self.session.run_probe("point", sent)
         if result.status not in ("ok", "gl-error"):
             judgement = self._judged(scene, Judgement(verdict_of_probe_status(result.status), "state",
                                                       detail=result.detail), result)
@@ -279,6 +322,11 @@ class Check:
         """Run a call stream on the backend (the "calls" probe), judge every draw, query and GL error against
         the oracle's state machine, and the pixels when ``image``; record; raise AssertionError on failure."""
         __tracebackhide__ = True
+        reason = self.session.capabilities.probe_reason(STREAM_PROBE)
+        if reason:
+            judgement = StreamJudgement(Status.UNSUPPORTED, STREAM_PROBE, detail=reason)
+            self._record_stream(stream, judgement, None)
+            return judgement
         execution = self.session.execute(stream)
         size = stream_image_size(execution) if image and "image" in self.session.probes else None
         result = self.session.run_probe(STREAM_PROBE, stream, size=size)
@@ -349,6 +397,11 @@ class Check:
         assert deviation.scene is not None
         scene = deviation.scene
         probes = [p for p in deviation.probes if p in self.session.probes]
+        reasons = {p: self.session.as_sent(scene, p, exact=True)[1] for p in probes}
+        for probe, reason in reasons.items():
+            if reason:
+                self.unsupported(scene, probe, reason)
+        probes = [p for p in probes if not reasons[p]]
         shading = oracle_shading(scene)  # once for every probe, as in check()
         judged = []
         for probe in probes:
@@ -374,6 +427,19 @@ class Check:
                 failing.append(judgement)
         if failing:
             self._raise(scene, failing)
+
+    def unsupported_feature(self, reason: str) -> None:
+        """Record that the backend's API lacks this whole feature (one case, in the column of its probe)."""
+        probe = STREAM_PROBE if self.feature in STREAM_FEATURES else "point"
+        self.session.recorder.write({"type": "case", "feature": self.feature, "test": self.test,
+                                     "backend": self.session.backend_name,
+                                     **Judgement(Status.UNSUPPORTED, probe, detail=reason).as_dict()})
+
+    def unsupported(self, scene: Scene, probe: str, reason: str) -> Judgement:
+        """Record that the backend's API cannot run this probe on this scene (nothing was sent)."""
+        judgement = Judgement(Status.UNSUPPORTED, probe, detail=reason)
+        self._record(scene, judgement, None)
+        return judgement
 
     def _record(self, scene: Scene, judgement: Judgement, result: Any, **extra: Any) -> None:
         record: dict[str, Any] = {"type": "case", "feature": self.feature, "test": self.test,

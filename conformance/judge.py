@@ -4,12 +4,13 @@ Vertex tolerance (feedback and point probes), per vertex and channel:
 
     tol = FLOOR + bound_GL
 
-where ``bound_GL`` is the oracle's propagated error bound for this very scene and vertex under GL 2.1's
-allowance of 1 part in 10^5 per operation (spec 2.1.1, ``oracle.bounds.GL_SPEC``), and ``FLOOR`` = 1e-5
-absorbs what the equation does not model (the float32 read-back, the order in which an implementation
-sums). An observed value passes when ``|observed - expected| <= tol`` in every channel. A vertex the oracle
-flags (spot-cone edge, specular gate at n.VP = 0, undefined maths) or whose polygon is nearly edge-on (front
-or back colour) is *ambiguous* when the observed value lies inside ``[lo - tol, hi + tol]``, the envelope of
+where ``bound_GL`` is the oracle's propagated error bound for this very scene and vertex under GL 2.1's allowance
+of 1 part in 10^5 per operation (spec 2.1.1, ``oracle.bounds.GL_SPEC``), and ``FLOOR`` = 1e-5 absorbs what the
+equation does not model (the float32 read-back, the order in which an implementation sums); a vertex probe read
+from a fixed-point colour buffer (OpenGL ES 1.1's 8-bit point probe) adds one step of that buffer
+(``quantisation_step``). An observed value passes when ``|observed - expected| <= tol`` in every channel. A vertex
+the oracle flags (spot-cone edge, specular gate at n.VP = 0, undefined maths) or whose polygon is nearly edge-on
+(front or back colour) is *ambiguous* when the observed value lies inside ``[lo - tol, hi + tol]``, the envelope of
 every side of its discontinuities: reported, never a failure.
 """
 
@@ -175,6 +176,10 @@ def judge_vertices(scene: Scene, result: Any, shading: Shading | None = None,
         lo[sel] = np.minimum(lo[sel], low[index[sel]])
         hi[sel] = np.maximum(hi[sel], high[index[sel]])
     tol = FLOOR + bound
+    step = quantisation_step(result)
+    if step:  # a fixed-point colour buffer clamps to [0, 1] and rounds (or truncates) to a step of 1 / (2^m - 1)
+        exp, lo, hi = np.clip(exp, 0.0, 1.0), np.clip(lo, 0.0, 1.0), np.clip(hi, 0.0, 1.0)
+        tol = tol + step
     with np.errstate(invalid="ignore"):
         ratio = np.abs(observed - exp) / tol
     ratio = np.where(np.isnan(ratio), np.inf, ratio)
@@ -199,6 +204,14 @@ def judge_vertices(scene: Scene, result: Any, shading: Shading | None = None,
     judged = worst[~ambiguous]
     return Judgement(status, probe, vertices=len(index), failed=int(failed.sum()), ambiguous=int(ambiguous.sum()),
                      worst_ratio=float(judged.max()) if len(judged) else 0.0, mismatches=mismatches)
+
+
+def quantisation_step(result: Any) -> float:
+    """One step of the colour buffer a vertex probe read, where it was fixed point (``state["color_bits"]``,
+    e.g. 8 for an OpenGL ES 1.1 point probe into GL_RGBA8_OES): 1 / (2^m - 1), the spec's conversion of a
+    colour to m-bit fixed point rounding to either neighbour; 0 for a float buffer."""
+    bits = (getattr(result, "state", None) or {}).get("color_bits")
+    return 1.0 / (2 ** int(bits) - 1) if bits else 0.0
 
 
 UNJUDGED_REASON = "ill-conditioned: the error bound spans the whole colour range (tolerance >= 1)"

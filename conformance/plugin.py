@@ -288,7 +288,12 @@ def litmus(litmus_session, request: pytest.FixtureRequest):  # -> conformance.ha
 
     feature = next((m.name for m in request.node.iter_markers() if m.name in FEATURES), "unknown")
     request.node.user_properties.append(("litmus_feature", feature))
-    return Check(litmus_session, feature=feature, test=request.node.nodeid, properties=request.node.user_properties)
+    check = Check(litmus_session, feature=feature, test=request.node.nodeid, properties=request.node.user_properties)
+    reason = litmus_session.capabilities.feature_reason(feature)
+    if reason:  # the API lacks the feature's subject: one unsupported case, and no scene drawn or sent
+        check.unsupported_feature(reason)
+        pytest.skip(f"unsupported: {reason}")
+    return check
 
 
 _sessions: list = []  # the litmus sessions of this process (at most one), for the per-test records

@@ -44,6 +44,10 @@ BUILTINS: dict[str, BackendSpec] = {
     "egl": BackendSpec("egl", "conformance.backends.egl:EGLContext",
                        {"PYOPENGL_PLATFORM": "egl", "EGL_PLATFORM": "surfaceless"},
                        "EGL's default device: a vendor driver where one is installed, else Mesa"),
+    "egl-gles1-llvmpipe": BackendSpec("egl-gles1-llvmpipe", "conformance.backends.gles1_run:GLES1Backend",
+                                      _mesa_egl("llvmpipe"), "OpenGL ES 1.1 (EGL surfaceless), Mesa llvmpipe"),
+    "egl-gles1-softpipe": BackendSpec("egl-gles1-softpipe", "conformance.backends.gles1_run:GLES1Backend",
+                                      _mesa_egl("softpipe"), "OpenGL ES 1.1 (EGL surfaceless), Mesa softpipe"),
     "oracle": BackendSpec("oracle", "conformance.backends.oracle_backend:OracleBackend", {},
                           "litmus's own float64 oracle as a backend (the suite's sanity check)", isolated=False),
 }
@@ -64,12 +68,17 @@ def resolve(name_or_spec: str) -> BackendSpec:
     eps = entry_point_specs()
     if name_or_spec in eps:
         return eps[name_or_spec]
+    from conformance.backends.gles1_spec import TARGET, is_gles1_spec, parse_spec
+
+    if is_gles1_spec(name_or_spec):  # any GLES 1.1 implementation's own libraries: egl-gles1:egl=...,gles=...
+        return BackendSpec(name_or_spec, TARGET, *parse_spec(name_or_spec))
     if ":" in name_or_spec:
         module, _, cls = name_or_spec.partition(":")
         if module and cls.isidentifier():
             return BackendSpec(name_or_spec, name_or_spec)
     known = ", ".join([*BUILTINS, *eps])
-    raise ValueError(f"unknown backend {name_or_spec!r}: use one of {known}, or package.module:Class")
+    raise ValueError(f"unknown backend {name_or_spec!r}: use one of {known}, egl-gles1:egl=PATH,gles=PATH, or "
+                     "package.module:Class")
 
 
 def all_specs() -> list[BackendSpec]:

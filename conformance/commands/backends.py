@@ -73,15 +73,16 @@ def _cmd_backends(args: argparse.Namespace) -> int:
         return 0
     for entry in listed:
         mark = "yes" if entry["available"] else "no "
-        print(f"{entry['name']:<16} {mark}  {entry['description']}")
+        print(f"{entry['name']:<18} {mark}  {entry['description']}")
         info = entry["info"]
         if entry["available"]:
-            print(f"{'':<21}{info.get('vendor', '')} | {info.get('renderer', '')} | {info.get('version', '')}"
+            api = info.get("api") or "OpenGL 2.1"
+            print(f"{'':<23}{api}: {info.get('vendor', '')} | {info.get('renderer', '')} | {info.get('version', '')}"
                   f" | GL_MAX_LIGHTS {info.get('max_lights')}")
             for ext in info.get("extensions", []):
                 print(f"{'':<23}{ext}")
         else:
-            print(f"{'':<21}not available: {entry['reason']}")
+            print(f"{'':<23}not available: {entry['reason']}")
     return 0
 
 

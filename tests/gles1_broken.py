@@ -1,0 +1,35 @@
+"""A deliberately wrong OpenGL ES 1.1 backend: Mesa's GLES 1.1 driven through the 16.16 ``x`` entry points,
+except that glLightx / glLightxv receive each value as an integer (the float truncated) instead of value *
+65536, the classic fixed-point slip. The suite must catch it (tests/test_gles1.py).
+
+Run it: ``litmus run --backend tests.gles1_broken:LightxAsIntegers --features diffuse``.
+"""
+
+from __future__ import annotations
+
+import os
+
+from conformance.backends.registry import BUILTINS
+
+# the worker imports this module before OpenGL: the environment of Mesa's GLES 1.1, fixed-point calls
+os.environ.update({**BUILTINS["egl-gles1-llvmpipe"].env, "LITMUS_GLES1_CALLS": "fixed"})
+
+from conformance.backends.gles1_fixed import ONE
+from conformance.backends.gles1_run import GLES1Backend
+from conformance.glcalls import GLCall
+
+
+def _as_integer(x: object) -> object:
+    """The 16.16 value x / 65536 sent as the integer part of the float it stands for (truncated)."""
+    if isinstance(x, tuple):
+        return tuple(_as_integer(v) for v in x)
+    return int(x / ONE) if isinstance(x, int) else x
+
+
+class LightxAsIntegers(GLES1Backend):
+    """glLightx(v) given int(value) where OpenGL ES wants value * 65536."""
+
+    def _call(self, call, keep):  # type: ignore[no-untyped-def]
+        if isinstance(call, GLCall) and call.name in ("glLightx", "glLightxv"):
+            call = GLCall(call.name, (*call.args[:2], _as_integer(call.args[2])))
+        super()._call(call, keep)
