@@ -27,7 +27,7 @@ from conformance.vocabulary import DEFAULT_BACKEND, FEATURES, PROBES
 SHRINK_SECONDS = {"dev": 30, "ci": 30, "thorough": 300, "calibrate": 60}
 
 
-def _register_profiles() -> None:
+def register_profiles() -> None:
     from hypothesis import HealthCheck, Phase, settings
 
     # no explain phase: on a failure it replays variations of the minimal example to point at source lines,
@@ -44,7 +44,7 @@ def _register_profiles() -> None:
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
-    _register_profiles()  # before hypothesis's own pytest_configure loads --hypothesis-profile
+    register_profiles()  # before hypothesis's own pytest_configure loads --hypothesis-profile
     group = parser.getgroup("litmus", "litmus conformance suite")
     group.addoption("--backend", default=None, help=f"GL implementation to test (default {DEFAULT_BACKEND}); "
                     "a built-in name, package.module:Class, or a litmus.backends entry point")
@@ -206,8 +206,9 @@ class _SortedSet(MutableSet):
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None):
     """After a suite test, rewrite the HTML report (no charts) when the last rewrite is REPORT_REWRITE_SECONDS old
-    (or REPORT_REWRITE_COST times what it cost, whichever is longer), so the report of a run still going, or
-    killed, lags its results by little (a killed ``litmus run``'s watcher then brings it up to date)."""
+    (or REPORT_REWRITE_COST times what it cost, whichever is longer; times the number of xdist workers), so the
+    report of a run still going, or killed, lags its results by little (a killed ``litmus run``'s watcher then
+    brings it up to date)."""
     yield
     if "litmus" not in getattr(item, "fixturenames", ()):
         return
@@ -217,7 +218,9 @@ def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None):
 
         from conformance.report import write_report
 
-        wait = max(REPORT_REWRITE_SECONDS, REPORT_REWRITE_COST * _last_cost.get(report_dir, 0.0))
+        # xdist workers each rewrite the whole report (every worker's results): together, as often as one would
+        workers = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1") or 1)
+        wait = workers * max(REPORT_REWRITE_SECONDS, REPORT_REWRITE_COST * _last_cost.get(report_dir, 0.0))
         if time.monotonic() - _last_rewrite.get(report_dir, -1e9) < wait:
             return
         _last_rewrite[report_dir] = time.monotonic()
