@@ -1,9 +1,7 @@
 /* displaylist: a lit box compiled into a display list with glNewList(GL_COMPILE), holding its glMaterialfv
  * and its geometry, called twice per frame under different modelview matrices. The boxes turn by 20 degrees
  * in frame 0 and 50 in frame 1. */
-#include <GL/freeglut.h>
-
-static int frames = 0;
+#include "two_frames.h"
 static float turn = 20.0f;
 static GLuint box_list = 0;
 
@@ -55,43 +53,25 @@ static void display(void)
     glScalef(0.6f, 0.6f, 0.6f);
     glCallList(box_list);
     glPopMatrix();
-    glutSwapBuffers();
-    if (++frames == 2)
-        glutLeaveMainLoop();
+    end_frame();
     turn += 30.0f;
 }
 
 static void reshape(int w, int h)
 {
-    glViewport(0, 0, w, h);
-    glMatrixMode(GL_PROJECTION);
-    glLoadIdentity();
-    glOrtho(-2.0, 2.0, -2.0, 2.0, -10.0, 10.0);
-    glMatrixMode(GL_MODELVIEW);
-    glLoadIdentity();
-}
-
-static void idle(void)
-{
-    glutPostRedisplay();
+    ortho(w, h, 2.0, 10.0);
 }
 
 int main(int argc, char **argv)
 {
     const GLfloat light_position[] = {1.0f, 2.0f, 3.0f, 0.0f};
-    glutInit(&argc, argv);
-    glutInitDisplayMode(GLUT_DOUBLE | GLUT_RGB | GLUT_DEPTH);
-    glutInitWindowSize(128, 128);
-    glutCreateWindow("displaylist");
+    open_window(&argc, argv, "displaylist", GLUT_DOUBLE | GLUT_RGB | GLUT_DEPTH);
     glEnable(GL_DEPTH_TEST);
     glEnable(GL_NORMALIZE); /* glScalef shortens the normals */
     glLightfv(GL_LIGHT0, GL_POSITION, light_position);
     glEnable(GL_LIGHTING);
     glEnable(GL_LIGHT0);
     compile_box();
-    glutDisplayFunc(display);
-    glutReshapeFunc(reshape);
-    glutIdleFunc(idle);
-    glutMainLoop();
+    run(display, reshape);
     return 0;
 }

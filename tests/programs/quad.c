@@ -2,9 +2,7 @@
  * is covered twice and litmus can judge its frames' pixels as well as its vertices (the depth test, which the
  * five lighting programs enable, keeps their pixels from being judged). The light moves from the left in
  * frame 0 to the right in frame 1. */
-#include <GL/freeglut.h>
-
-static int frames = 0;
+#include "two_frames.h"
 static float light_x = -0.8f;
 
 /* The square [-1, 1]^2 in the plane z = 0, facing +z, as one GL_QUADS of n x n cells. */
@@ -31,43 +29,25 @@ static void display(void)
     glClear(GL_COLOR_BUFFER_BIT);
     glLightfv(GL_LIGHT0, GL_POSITION, light_position);
     square(4);
-    glutSwapBuffers();
-    if (++frames == 2)
-        glutLeaveMainLoop();
+    end_frame();
     light_x = 0.8f;
 }
 
 static void reshape(int w, int h)
 {
-    glViewport(0, 0, w, h);
-    glMatrixMode(GL_PROJECTION);
-    glLoadIdentity();
-    glOrtho(-1.2, 1.2, -1.2, 1.2, -5.0, 5.0);
-    glMatrixMode(GL_MODELVIEW);
-    glLoadIdentity();
-}
-
-static void idle(void)
-{
-    glutPostRedisplay();
+    ortho(w, h, 1.2, 5.0);
 }
 
 int main(int argc, char **argv)
 {
     const GLfloat diffuse[] = {0.8f, 0.6f, 0.3f, 1.0f}, specular[] = {0.5f, 0.5f, 0.5f, 1.0f};
-    glutInit(&argc, argv);
-    glutInitDisplayMode(GLUT_DOUBLE | GLUT_RGB);
-    glutInitWindowSize(128, 128);
-    glutCreateWindow("quad");
+    open_window(&argc, argv, "quad", GLUT_DOUBLE | GLUT_RGB);
     glShadeModel(GL_SMOOTH);
     glMaterialfv(GL_FRONT, GL_DIFFUSE, diffuse);
     glMaterialfv(GL_FRONT, GL_SPECULAR, specular);
     glMaterialf(GL_FRONT, GL_SHININESS, 10.0f);
     glEnable(GL_LIGHTING);
     glEnable(GL_LIGHT0);
-    glutDisplayFunc(display);
-    glutReshapeFunc(reshape);
-    glutIdleFunc(idle);
-    glutMainLoop();
+    run(display, reshape);
     return 0;
 }

@@ -2,12 +2,7 @@
  * turned so that both its outside (front faces: counter-clockwise as seen from outside, normals outward) and
  * its inside (back faces, lit with the negated normal and the back material) are in view. Turned by 120
  * degrees in frame 0 and 240 in frame 1. */
-#include <GL/freeglut.h>
-#include <math.h>
-
-#define PI 3.14159265f
-
-static int frames = 0;
+#include "two_frames.h"
 static float turn = 120.0f;
 
 /* The half cylinder x = cos t, z = sin t for t in [0, pi], y in [-1, 1]: bottom then top vertex of each
@@ -38,42 +33,24 @@ static void display(void)
     glRotatef(turn, 0.0f, 1.0f, 0.0f);
     half_cylinder(24);
     glPopMatrix();
-    glutSwapBuffers();
-    if (++frames == 2)
-        glutLeaveMainLoop();
+    end_frame();
     turn += 120.0f;
 }
 
 static void reshape(int w, int h)
 {
-    glViewport(0, 0, w, h);
-    glMatrixMode(GL_PROJECTION);
-    glLoadIdentity();
-    glOrtho(-1.6, 1.6, -1.6, 1.6, -10.0, 10.0);
-    glMatrixMode(GL_MODELVIEW);
-    glLoadIdentity();
-}
-
-static void idle(void)
-{
-    glutPostRedisplay();
+    ortho(w, h, 1.6, 10.0);
 }
 
 int main(int argc, char **argv)
 {
     const GLfloat light_position[] = {0.5f, 1.0f, 1.0f, 0.0f};
-    glutInit(&argc, argv);
-    glutInitDisplayMode(GLUT_DOUBLE | GLUT_RGB | GLUT_DEPTH);
-    glutInitWindowSize(128, 128);
-    glutCreateWindow("twosided");
+    open_window(&argc, argv, "twosided", GLUT_DOUBLE | GLUT_RGB | GLUT_DEPTH);
     glEnable(GL_DEPTH_TEST);
     glLightfv(GL_LIGHT0, GL_POSITION, light_position);
     glLightModeli(GL_LIGHT_MODEL_TWO_SIDE, GL_TRUE);
     glEnable(GL_LIGHTING);
     glEnable(GL_LIGHT0);
-    glutDisplayFunc(display);
-    glutReshapeFunc(reshape);
-    glutIdleFunc(idle);
-    glutMainLoop();
+    run(display, reshape);
     return 0;
 }
