@@ -707,3 +707,16 @@ def test_an_expectations_file_that_is_gone_leaves_the_deviations_names(tmp_path:
     assert [r.attrs["data-deviation"] for r in rows] == [d["name"] for d in EXPECTATIONS["deviations"]]
     assert rows[0].attrs["data-cases"] == "4" and "not divided by w" not in rows[0].text
     assert "could not be read again" in dom.find("p", cls="expectations-source").text
+
+
+def test_summary_line_says_when_a_test_failed_with_no_judged_failure() -> None:
+    """A test that raised before judging anything fails the run; the line must not read as all clear."""
+    from conformance.report.summary import run_summary, summary_text
+
+    case = {"type": "case", "feature": "diffuse", "test": "t", "probe": "point", "status": "pass"}
+    errored = run_summary([case], [{"nodeid": "t", "outcome": "failed"}])
+    assert "with no judged failure" in summary_text(errored) and "0 new failures" in summary_text(errored)
+    failing = run_summary([{**case, "status": "fail"}], [{"nodeid": "t", "outcome": "failed"}])
+    assert "with no judged failure" not in summary_text(failing)
+    clean = run_summary([case], [{"nodeid": "t", "outcome": "passed"}])
+    assert "with no judged failure" not in summary_text(clean)

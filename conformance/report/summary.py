@@ -45,6 +45,18 @@ def is_new_failure(case: dict[str, Any]) -> bool:
     return status_of(case) >= Status.FAIL and not case.get("fixed")
 
 
+PROBE_BLIND_SPOTS: dict[str, str] = {
+    "feedback": "nothing the vertex tolerance (1e-5 + the propagated bound) admits; not rasterisation",
+    "point": "the back face (points are always front-facing); nothing the vertex tolerance admits",
+    "image": "errors below its tolerance of at least 1/255: a bias of 0.002, colours computed at 10 bits; edge "
+             "pixels (interior pixels only)",
+    "calls": "only call-stream state, draws and errors: no lighting equation term on its own",
+    "state": "what glGet* returns: nothing of the colours computed",
+}
+"""Per matrix column: the kinds of defect that probe cannot see, so a pass in it alone is read for what it is
+(conformance/defects.py's Bias0002 and TenBitColours pass the image probe and fail the vertex probes)."""
+
+
 def matrix(cases: list[dict[str, Any]]) -> dict[str, dict[str, dict[str, Any]]]:
     """feature -> probe -> {distinct cases by status, shrinking attempts, worst ratio among judged values, worst
     status}. The worst ratio and status take the shrinking attempts in too: they are failures all the same."""
@@ -363,6 +375,8 @@ def summary_text(s: dict[str, Any]) -> str:
     """run_summary as one line for the terminal."""
     tests = f"{_count(s['tests']['passed'], 'test')} passed, {s['tests']['failed']} failed"
     new = sum(s["new_failures"].values())
+    if s["tests"]["failed"] and not new and not s["fixed"]:  # a test that errored before any case was judged
+        tests += " (with no judged failure: an error in the test, see its output)"
     new_text = _count(new, "new failure") + (" (" + ", ".join(f"{f} {n}" for f, n in s["new_failures"].items())
                                              + ")" if new else "")
     known = _count(len(s["known"]), "known deviation") + " reproduced" + (
