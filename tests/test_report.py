@@ -720,3 +720,12 @@ def test_summary_line_says_when_a_test_failed_with_no_judged_failure() -> None:
     assert "with no judged failure" not in summary_text(failing)
     clean = run_summary([case], [{"nodeid": "t", "outcome": "passed"}])
     assert "with no judged failure" not in summary_text(clean)
+
+
+def test_summary_line_counts_the_tests_skipped_for_what_the_api_lacks() -> None:
+    from conformance.report.summary import run_summary, summary_text
+
+    case = {"type": "case", "feature": "separate_specular", "test": "t", "probe": "point", "status": "unsupported"}
+    s = run_summary([case], [{"nodeid": "t", "outcome": "skipped"}, {"nodeid": "u", "outcome": "passed"}])
+    assert "1 test passed, 0 failed, 1 skipped (unsupported by the API)" in summary_text(s)
+    assert "skipped" not in summary_text(run_summary([], [{"nodeid": "u", "outcome": "passed"}]))

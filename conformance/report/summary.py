@@ -374,6 +374,8 @@ def _count(n: int, noun: str) -> str:
 def summary_text(s: dict[str, Any]) -> str:
     """run_summary as one line for the terminal."""
     tests = f"{_count(s['tests']['passed'], 'test')} passed, {s['tests']['failed']} failed"
+    if s["tests"].get("skipped"):  # the suite skips a test only for a feature the backend's API lacks
+        tests += f", {s['tests']['skipped']} skipped (unsupported by the API)"
     new = sum(s["new_failures"].values())
     if s["tests"]["failed"] and not new and not s["fixed"]:  # a test that errored before any case was judged
         tests += " (with no judged failure: an error in the test, see its output)"
