@@ -77,13 +77,15 @@ class Session:
     """The backend, the results file and the known deviations a run judges with."""
 
     def __init__(self, backend_name: str, probes: Sequence[str], report_dir: str | None, worker: str = "",
-                 expectations: Expectations = NO_EXPECTATIONS, allow_fixed: bool = False):
+                 expectations: Expectations = NO_EXPECTATIONS, allow_fixed: bool = False, backend: Any = None):
+        """``backend``: a Backend object already built, used in this process as it is (no worker); by default
+        the backend named ``backend_name`` is opened on first use, in its worker."""
         self.backend_name = backend_name
         self.probes = tuple(probes)
         self.expectations = expectations
         self.allow_fixed = allow_fixed
         self.recorder = Recorder(report_dir, worker)
-        self._backend = None
+        self._backend = backend
         self._open_error: str | None = None
         self.crashes: dict[str, int] = {}
         self.failure_records: dict[str, int] = {}

@@ -16,11 +16,11 @@ PACKAGES = ("oracle", "conformance")
 # Lowest first: a module may import its own layer and those below it, never one above.
 LAYERS = (
     ("oracle",),
-    ("conformance.vocabulary", "conformance.versions"),
+    ("conformance.vocabulary", "conformance.versions", "conformance.capabilities"),
     ("conformance.glcalls", "conformance.strategies", "conformance.expectations", "conformance.backends",
      "conformance.trace", "conformance.stream_machine"),
     ("conformance.judge", "conformance.stream_judge", "conformance.known", "conformance.feature_scenes",
-     "conformance.report"),
+     "conformance.defects", "conformance.report"),
     ("conformance.harness",),
     ("conformance.plugin", "conformance.suite", "conformance.fixtures", "conformance.trace_check"),
     ("conformance.measure",),

@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def test_every_command_is_in_the_parser() -> None:
     sub = next(a for a in build_parser()._actions if a.dest == "command")
     assert set(sub.choices) == {"shade", "bench", "run", "report", "fixtures", "expectations", "backends", "probe",
-                                "trace"}
+                                "trace", "mutation"}
     bench = next(a for a in sub.choices["bench"]._actions if a.dest == "bench_target")
     assert set(bench.choices) == {"oracle", "probes", "oracle-accuracy"}
 

@@ -14,9 +14,9 @@ import functools
 import sys
 from collections.abc import Sequence
 
-from conformance.commands import backends, bench, expectations, fixtures, report, run, shade, signals, trace
+from conformance.commands import backends, bench, expectations, fixtures, mutation, report, run, shade, signals, trace
 
-COMMANDS = (shade, bench, run, report, fixtures, expectations, backends, trace)
+COMMANDS = (shade, bench, run, report, fixtures, expectations, backends, trace, mutation)
 
 DESCRIPTION = """\
 litmus: a conformance suite and exact reference oracle for OpenGL 2.1 fixed-function lighting

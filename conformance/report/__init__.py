@@ -210,7 +210,8 @@ def render_run(data: RunData, out: Path, *, charts_too: bool = True, up: str = "
     known = summary.known_deviations(data.cases, expectations["deviations"], expectations["entries"])
     context = {"run": info, "known": known, "expectations": expectations, "probes": CHECKS,
                "statuses": [s.label for s in Status], "totals": summary.totals(data.cases),
-               "matrix": summary.matrix(data.cases), "failures": failures,
+               "matrix": summary.matrix(data.cases), "probe_blind_spots": summary.PROBE_BLIND_SPOTS,
+               "failures": failures,
                "new_failures": summary.new_failures(data.cases), "tests_recorded": bool(data.tests),
                "ambiguity": summary.ambiguity(data.cases), "features_described": FEATURES,
                "problems": [c for c in data.cases if c["status"] in summary.PROBLEM_STATUSES],
