@@ -84,7 +84,8 @@ def light(draw: st.DrawFn, index: int = 0, positional: bool | None = None, spot:
         values[name] = draw(color()) if name in colors else BLACK
     if spot:
         values["spot_direction"] = draw(unit_vector())
-        values["spot_cutoff"] = draw(st.one_of(st.just(180.0), f32(0, 90)))
+        # a cone (cutoff <= 90) in 3 draws of 4: cutoff 180 is no spotlight at all; 0 (the index) shrinks to 180
+        values["spot_cutoff"] = 180.0 if draw(st.integers(0, 3)) == 0 else draw(f32(0, 90))
         values["spot_exponent"] = draw(st.one_of(st.just(0.0), f32(0, 128), st.sampled_from([1.0, 128.0])))
     if attenuation and kind:
         values["constant_attenuation"] = draw(st.one_of(st.just(1.0), f32(0.01, 4)))
@@ -97,7 +98,12 @@ def _material(draw: st.DrawFn, props: tuple[str, ...], shininess: bool = False, 
               hi: float = 1.0) -> Material:
     values: dict = {p: draw(color(lo, hi, alpha=p == "diffuse")) for p in props}
     if shininess:
-        values["shininess"] = draw(st.one_of(st.just(0.0), st.sampled_from([1.0, 128.0]), f32(0, 128)))
+        # 0 (where every specular form agrees: x^0 = 1) and the ends 1 and 128 in 1 draw of 6 each, a shininess
+        # inside (0, 128] in the other 4, where the exponent's own defects show; the index shrinks to 0
+        # (log-uniform: half of them below 8, where a highlight is broad enough for most normals to reach it)
+        kind = draw(st.integers(0, 5))
+        values["shininess"] = 0.0 if kind == 0 else draw(st.sampled_from([1.0, 128.0])) if kind == 1 else \
+            float(np.float32(2.0 ** draw(f32(-1, 7))))
     return Material(**values)
 
 
@@ -142,32 +148,106 @@ def specular_exponent(draw: st.DrawFn, local_viewer: bool = False) -> Scene:
     mat = _material(draw, ("diffuse", "specular"), shininess=True)
     scene = draw(points_scene(lights, z_min=-0.2, material=_both(mat), light_model=LightModel(
         local_viewer=local_viewer)))
-    if draw(st.booleans()):  # put some normals on the highlight, where the exponent matters most
-        scene = highlight_normals(scene)
+    # every other normal near the highlight, the others just past the terminator (1 to 4), or on it (5): the
+    # exponent, the half vector's form and the n.VP gate show there; 0 (the index) keeps the drawn normals
+    aim = draw(st.integers(0, 5))
+    if aim == 5:
+        scene = highlight_normals(scene, every=2)
+    elif aim:
+        scene = near_highlight_normals(scene, draw(f32(0.05, 0.95)), draw(f32(0.1, 0.9)))
     return scene
+
+
+@st.composite
+def specular_exponent_zero(draw: st.DrawFn) -> Scene:
+    """Shininess 0 where n.VP > 0 >= n.h at every vertex (grazing_normals), where GL's 0^0 = 1 gives the full
+    specular colour; the light positional and attenuated in 3 draws of 4 (Mesa's LIT corner)."""
+    lt = draw(light(0, positional=draw(st.integers(0, 3)) > 0, colors=("diffuse", "specular")))
+    lt = replace(lt, specular=draw(color(0.3, 1.0)))
+    if lt.position[3] != 0.0:
+        lt = replace(lt, constant_attenuation=draw(f32(0.25, 2)), linear_attenuation=draw(f32(0, 1)),
+                     quadratic_attenuation=draw(f32(0, 0.5)))
+    mat = replace(_material(draw, ("diffuse",)), specular=draw(color(0.3, 1.0)), shininess=0.0)
+    scene = draw(points_scene((lt,), material=_both(mat), light_model=LightModel(
+        local_viewer=draw(st.booleans()))))
+    n = len(scene.vertices)
+    return grazing_normals(scene, draw(st.lists(f32(0.1, 0.9), min_size=n, max_size=n)))
 
 
 def specular_local_eye_half_angle() -> st.SearchStrategy[Scene]:
     return specular_exponent(local_viewer=True)
 
 
-def highlight_normals(scene: Scene) -> Scene:
-    """Replace every normal by the unit half vector of light 0 at that vertex (n.h = 1)."""
+def _eye_vectors(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+    """(N, 3) unit vectors from each vertex to light 0 and to the eye, in eye coordinates."""
     from oracle.geometry import eye_light
     from oracle.matrices import matrix
 
     el = eye_light(scene.lights[0])
     p = np.array([float(np.asarray(c)) for c in el.position])
-    mv = matrix(scene.modelview)
-    eye = scene.vertices.position @ mv.T
+    eye = scene.vertices.position @ matrix(scene.modelview).T
     v = eye[:, :3] / eye[:, 3:4]
     to_light = np.broadcast_to(p[:3], v.shape) if p[3] == 0 else p[:3] / p[3] - v
     to_light = to_light / np.linalg.norm(to_light, axis=1, keepdims=True)
-    to_eye = -v / np.linalg.norm(v, axis=1, keepdims=True) if scene.light_model.local_viewer else np.array([0, 0, 1.0])
+    to_eye = -v / np.linalg.norm(v, axis=1, keepdims=True) if scene.light_model.local_viewer else \
+        np.broadcast_to(np.array([0, 0, 1.0]), v.shape)
+    return to_light, to_eye
+
+
+def _with_eye_normals(scene: Scene, normal_eye: np.ndarray, rows: np.ndarray | slice) -> Scene:
+    """The scene with the normals of ``rows`` replaced by ``normal_eye`` (eye coordinates, a rigid view)."""
+    from oracle.matrices import matrix
+
+    normal_obj = normal_eye @ matrix(scene.modelview)[:3, :3]  # inverse transpose of a rigid view: the transpose
+    normals = scene.vertices.normal.copy()
+    normals[rows] = normal_obj.astype(np.float32).astype(np.float64)[rows]
+    return scene.with_vertices(scene.vertices.position, normals, scene.vertices.color)
+
+
+def highlight_normals(scene: Scene, every: int = 1) -> Scene:
+    """Replace every ``every``-th normal (from the first) by the unit half vector of light 0 at that vertex
+    (n.h = 1; there R.V = 1 too, so the others keep the draws where the specular form shows)."""
+    to_light, to_eye = _eye_vectors(scene)
+    h = to_light + to_eye
+    return _with_eye_normals(scene, h / np.linalg.norm(h, axis=1, keepdims=True), slice(None, None, every))
+
+
+def near_highlight_normals(scene: Scene, level: float, past: float) -> Scene:
+    """Every other normal (from the first) tilted off light 0's half vector h toward its drawn normal until the
+    specular factor (n.h)^s is ``level`` (in (0, 1); s the front shininess): near the highlight, where the
+    exponent and the half vector's form show. The others just past the terminator: n.VP < 0 < n.h, turned
+    from h's part across VP past it by ``past`` (in (0, 1)) of the most that keeps n.h > 0 (where a specular
+    term not gated by n.VP shows)."""
+    to_light, to_eye = _eye_vectors(scene)
     h = to_light + to_eye
     h = h / np.linalg.norm(h, axis=1, keepdims=True)
-    normal_obj = h @ mv[:3, :3]  # inverse transpose of a rigid view: the transpose
-    return scene.with_vertices(scene.vertices.position, normal_obj.astype(np.float32).astype(np.float64))
+    shininess = scene.material.front.shininess
+    tilt = np.arccos(level ** (1.0 / shininess) if shininess > 0 else level)
+    w = scene.vertices.normal - np.sum(scene.vertices.normal * h, axis=1, keepdims=True) * h
+    w = w / np.maximum(np.linalg.norm(w, axis=1, keepdims=True), 1e-12)
+    normal = np.cos(tilt) * h + np.sin(tilt) * w
+    cos_a = np.clip(np.sum(to_light * h, axis=1, keepdims=True), -1.0, 1.0)
+    u = h - cos_a * to_light  # h's part across VP, length sin(alpha)
+    beyond = u - past * np.sqrt(1.0 - cos_a ** 2) ** 2 / np.maximum(cos_a, 1e-6) * to_light
+    beyond = beyond / np.maximum(np.linalg.norm(beyond, axis=1, keepdims=True), 1e-12)
+    normal[1::2] = beyond[1::2]
+    return _with_eye_normals(scene, normal, slice(None))
+
+
+def grazing_normals(scene: Scene, fractions: list[float], sign: float = 1.0) -> Scene:
+    """Normals (``sign`` times them: -1 for a back face, which is lit with -n) with n.VP > 0 >= n.h at each
+    vertex for light 0: n turned from VP away from the half vector h, past 90 degrees from h by the share
+    ``fractions[i]`` (in (0, 1)) of the angle between VP and h. There the specular factor is 0^s: 1 at shininess
+    0 (GL's 0^0 = 1), the corner where implementations' pow(0, 0) and Mesa's LIT differ."""
+    to_light, to_eye = _eye_vectors(scene)
+    h = to_light + to_eye
+    h = h / np.linalg.norm(h, axis=1, keepdims=True)
+    alpha = np.arccos(np.clip(np.sum(to_light * h, axis=1), -1.0, 1.0))  # angle between VP and h
+    u = h - np.sum(h * to_light, axis=1, keepdims=True) * to_light
+    u = u / np.maximum(np.linalg.norm(u, axis=1, keepdims=True), 1e-12)
+    theta = (np.pi / 2 - alpha * (1.0 - np.asarray(fractions)))[:, None]  # n.h = -sin(alpha * fraction)
+    normal = np.cos(theta) * to_light - np.sin(theta) * u
+    return _with_eye_normals(scene, sign * normal, slice(None))
 
 
 @st.composite
@@ -176,10 +256,31 @@ def attenuation_position(draw: st.DrawFn) -> Scene:
     return draw(points_scene(lights, material=_both(_material(draw, ("ambient", "diffuse")))))
 
 
+def aimed_spot_direction(lt: Light, modelview: tuple[float, ...], jitter: tuple[float, float, float],
+                         spread: float) -> tuple[float, float, float]:
+    """A spot direction (in the light's object coordinates) from the light toward the scene's origin, off by
+    ``spread`` times the unit vector ``jitter``: most vertices then fall near or inside the cone."""
+    from oracle.matrices import matrix
+
+    m_light = matrix(lt.modelview)
+    p = m_light @ np.asarray(lt.position, dtype=np.float64)
+    centre = matrix(modelview) @ np.array([0.0, 0.0, 0.0, 1.0])
+    toward = -p[:3] if p[3] == 0.0 else centre[:3] / centre[3] - p[:3] / p[3]
+    if np.linalg.norm(toward) < 1e-3:
+        return lt.spot_direction
+    toward = toward / np.linalg.norm(toward) + spread * np.asarray(jitter)
+    obj = np.linalg.solve(m_light[:3, :3], toward)
+    return tuple(float(np.float32(x)) for x in obj / np.linalg.norm(obj))
+
+
 @st.composite
 def spot_exponent_direction(draw: st.DrawFn) -> Scene:
-    lights = (draw(light(0, spot=True, colors=("diffuse",))),)
-    return draw(points_scene(lights, z_min=-1.0, material=_both(_material(draw, ("diffuse",)))))
+    """A spotlight, positional or directional, aimed at the points in 3 draws of 4 (a random direction leaves
+    most vertices outside the cone, where exponent and direction do not show)."""
+    lt = draw(light(0, spot=True, colors=("diffuse",)))
+    if draw(st.integers(0, 3)):
+        lt = replace(lt, spot_direction=aimed_spot_direction(lt, VIEW, draw(unit_vector()), draw(f32(0, 0.5))))
+    return draw(points_scene((lt,), z_min=-1.0, material=_both(_material(draw, ("diffuse",)))))
 
 
 @st.composite
@@ -206,6 +307,9 @@ def directional_positional(draw: st.DrawFn) -> Scene:
     lights = []
     for i in range(draw(st.integers(1, 3))):
         lt = draw(light(i, colors=("diffuse",)))
+        if draw(st.booleans()):  # attenuation factors, which a directional light must ignore
+            lt = replace(lt, constant_attenuation=draw(f32(0.25, 2)), linear_attenuation=draw(f32(0, 1)),
+                         quadratic_attenuation=draw(f32(0, 0.5)))
         if lt.position[3] != 0.0 and draw(st.booleans()):  # same point, other w: P/w is what counts
             w = draw(st.sampled_from([0.5, 2.0, 4.0, -1.0]))
             lt = replace(lt, position=tuple(x * w for x in lt.position))
@@ -216,6 +320,7 @@ def directional_positional(draw: st.DrawFn) -> Scene:
 @st.composite
 def many_lights(draw: st.DrawFn) -> Scene:
     enabled = draw(st.lists(st.booleans(), min_size=8, max_size=8))
+    enabled[7] = enabled[7] or draw(st.integers(0, 3)) > 0  # GL_LIGHT7 on in 7 draws of 8: the loop's end shows
     lights = []
     for i in range(8):
         lt = draw(light(i, spot=draw(st.booleans()), attenuation=True, colors=("ambient", "diffuse", "specular")))
@@ -228,53 +333,104 @@ def many_lights(draw: st.DrawFn) -> Scene:
 def light_transform(draw: st.DrawFn) -> Scene:
     """The lecture's three cases: a light fixed in the world, moving on its own, moving with the eye."""
     view = np.asarray(VIEW).reshape(4, 4).T @ rotation(draw(unit_vector()), np.radians(draw(f32(-180, 180))))
-    case = draw(st.sampled_from(["fixed_in_world", "moving_on_its_own", "moving_with_eye"]))
+    # moving on its own in 2 draws of 3: fixed in the world hides a light taking the draw-time modelview, moving
+    # with the eye a light left untransformed; the index shrinks to fixed_in_world
+    case = ["fixed_in_world", "moving_with_eye", "moving_on_its_own"][min(draw(st.integers(0, 5)), 2)]
     if case == "fixed_in_world":
         light_mv = view
     elif case == "moving_on_its_own":
         light_mv = view @ rotation(draw(unit_vector()), np.radians(draw(f32(-180, 180))))
     else:
         light_mv = np.eye(4)
-    lt = draw(light(0, spot=draw(st.booleans()), colors=("diffuse",)))
+    lt = draw(light(0, spot=draw(st.integers(0, 3)) > 0, colors=("diffuse",)))  # a spotlight in 3 draws of 4
     lt = replace(lt, modelview=column_major(light_mv.astype(np.float32)))
-    return draw(points_scene((lt,), z_min=-1.0, modelview=column_major(view.astype(np.float32))))
+    scene_mv = column_major(view.astype(np.float32))
+    if lt.is_spot and draw(st.integers(0, 3)):  # aimed at the points, a cone of 20 to 90 degrees: the
+        # direction's transform then moves the cone off them
+        lt = replace(lt, spot_direction=aimed_spot_direction(lt, scene_mv, draw(unit_vector()), draw(f32(0, 0.2))),
+                     spot_cutoff=draw(f32(20, 90)))
+    return draw(points_scene((lt,), z_min=-1.0, modelview=scene_mv))
+
+
+def _facing_away(scene: Scene, first: int) -> Scene:
+    """The scene with its first ``first`` triangles wound to face away (two vertices swapped where needed) and
+    their normals turned so that -n faces light 0 (the back face is lit)."""
+    from oracle.geometry import window_coordinates
+
+    pos, normals = scene.vertices.position.copy(), scene.vertices.normal.copy()
+    xy = window_coordinates(scene)[:, :2]
+    for t in range(first):
+        a, b, c = xy[3 * t:3 * t + 3]
+        ccw = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) > 0
+        if ccw == (scene.front_face == "ccw"):
+            pos[[3 * t + 1, 3 * t + 2]] = pos[[3 * t + 2, 3 * t + 1]]
+            normals[[3 * t + 1, 3 * t + 2]] = normals[[3 * t + 2, 3 * t + 1]]
+    scene = scene.with_vertices(pos, normals, scene.vertices.color)
+    to_light, _ = _eye_vectors(scene)
+    rows = np.arange(3 * first)
+    faces_light = np.sum(scene.vertices.normal[rows] * to_light[rows], axis=1) > 0  # a translation view
+    normals[rows[faces_light]] *= -1.0
+    return scene.with_vertices(pos, normals, scene.vertices.color)
 
 
 @st.composite
 def two_sided(draw: st.DrawFn) -> Scene:
-    """Triangles of either winding under two-sided lighting with distinct front and back materials."""
+    """Triangles (5 draws in 6; else points) of either winding under two-sided lighting (5 in 6) with distinct
+    front and back materials. In 7 draws of 8 the first triangle faces away and is lit from behind (-n toward
+    the light), where the back material and -n show; the others keep any winding and normals."""
     lights = (draw(light(0, colors=("diffuse", "specular"))),)
     front = _material(draw, ("diffuse", "specular"), shininess=True)
     back = _material(draw, ("diffuse", "specular"), shininess=True)
     n_tri = draw(st.integers(1, 4))
     pos = draw(positions(3 * n_tri))
     normals = draw(st.lists(unit_vector(), min_size=3 * n_tri, max_size=3 * n_tri))
-    primitive = draw(st.sampled_from(["triangles", "points"]))
-    return Scene(lights=lights, material=Materials(front, back), primitive=primitive, modelview=VIEW,
-                 light_model=LightModel(two_side=draw(st.booleans())), front_face=draw(st.sampled_from(["ccw", "cw"])),
-                 vertices=Vertices(pos, normals))
+    primitive = "points" if draw(st.integers(0, 5)) == 5 else "triangles"  # 0 (the index) shrinks to triangles
+    scene = Scene(lights=lights, material=Materials(front, back), primitive=primitive, modelview=VIEW,
+                  light_model=LightModel(two_side=draw(st.integers(0, 5)) > 0),
+                  front_face=draw(st.sampled_from(["ccw", "cw"])), vertices=Vertices(pos, normals))
+    return _facing_away(scene, 1) if primitive == "triangles" and draw(st.integers(0, 7)) else scene
+
+
+@st.composite
+def two_sided_zero_shininess(draw: st.DrawFn) -> Scene:
+    """A back-facing triangle under two-sided lighting, back shininess 0 and front not, its back normal -n at
+    n.VP > 0 >= n.h (grazing_normals): the back face's 0^0 = 1, Mesa's corner (docs/mesa-findings.md)."""
+    lights = (replace(draw(light(0, positional=False, colors=("diffuse", "specular"))),
+                      specular=draw(color(0.3, 1.0))),)
+    front = replace(_material(draw, ("diffuse", "specular"), shininess=True), shininess=draw(f32(1, 128)))
+    back = replace(_material(draw, ("diffuse",)), specular=draw(color(0.3, 1.0)), shininess=0.0)
+    scene = Scene(lights=lights, material=Materials(front, back), modelview=VIEW,
+                  light_model=LightModel(two_side=True), front_face=draw(st.sampled_from(["ccw", "cw"])),
+                  vertices=Vertices(draw(positions(3)), [(0.0, 0.0, 1.0)] * 3))
+    scene = _facing_away(scene, 1)
+    return grazing_normals(scene, draw(st.lists(f32(0.1, 0.9), min_size=3, max_size=3)), sign=-1.0)
 
 
 @st.composite
 def color_material(draw: st.DrawFn) -> Scene:
-    face = draw(st.sampled_from(["front_and_back", "front", "back"]))
-    mode = draw(st.sampled_from(["ambient_and_diffuse", "emission", "ambient", "diffuse", "specular"]))
+    # back in 2 draws of 4: points take the front colour, so a face ignored shows where only the back tracks
+    face = ["front_and_back", "front", "back"][min(draw(st.integers(0, 3)), 2)]
+    # ambient_and_diffuse and emission in 3 draws of 8 each: their own defects show only in their mode
+    mode = ["ambient_and_diffuse"] * 3 + ["emission"] * 3 + ["ambient", "diffuse", "specular"]
+    mode = mode[draw(st.integers(0, 8))]
     lights = (draw(light(0, colors=("ambient", "diffuse", "specular"))),)
-    mat = _material(draw, ("ambient", "diffuse", "specular", "emission"), shininess=True, hi=0.5)
+    mat = _material(draw, ("ambient", "diffuse", "specular", "emission"), shininess=True, hi=0.3)
     scene = draw(points_scene(lights, material=_both(mat), color_material=ColorMaterial(True, face, mode),
                               light_model=LightModel(two_side=draw(st.booleans()))))
     n = len(scene.vertices)
-    colors = draw(st.lists(color(alpha=True), min_size=n, max_size=n))
+    colors = draw(st.lists(color(0.5, 1.0, alpha=True), min_size=n, max_size=n))  # far from the material's
     return scene.with_vertices(scene.vertices.position, scene.vertices.normal, colors)
 
 
 @st.composite
 def rescale_normal(draw: st.DrawFn) -> Scene:
-    scale = draw(st.one_of(st.just(1.0), f32(0.05, 20)))
+    scale = 1.0 if draw(st.integers(0, 7)) == 0 else draw(f32(0.05, 20))  # a non-unit scale in 7 draws of 8
     uniform = draw(st.booleans())
     s = np.diag([scale, scale if uniform else draw(f32(0.1, 10)), scale, 1.0])
     view = np.asarray(VIEW).reshape(4, 4).T @ rotation(draw(unit_vector()), np.radians(draw(f32(-180, 180)))) @ s
-    mode = draw(st.sampled_from(["neither", "normalize", "rescale_normal", "both"]))
+    # rescale_normal alone in 4 draws of 9, GL_NORMALIZE (alone or with it) in 4: neither hides both
+    mode = ["neither", "normalize", "normalize", "rescale_normal", "rescale_normal", "rescale_normal",
+            "rescale_normal", "both", "both"][draw(st.integers(0, 8))]
     lights = (draw(light(0, colors=("diffuse",))),)
     scene = draw(points_scene(lights, z_min=-1.0, modelview=column_major(view.astype(np.float32)),
                               normalize=mode in ("normalize", "both"),
@@ -327,6 +483,13 @@ FEATURE_STRATEGIES: dict[str, Callable[[], st.SearchStrategy[Scene]]] = {
     "alpha_clamp": alpha_clamp,
     "vertex_w": vertex_w,
 }
+
+SPLIT_STRATEGIES: dict[str, dict[str, Callable[[], st.SearchStrategy[Scene]]]] = {
+    "specular_exponent": {"test_specular_exponent_zero": specular_exponent_zero},
+    "two_sided": {"test_two_sided_zero_shininess": two_sided_zero_shininess},
+}
+"""Per feature, the strategies of the tests split off its main one (test name -> strategy), each aimed at a
+corner of the feature's equation too narrow for a general draw to reach often (shininess 0 where n.h <= 0)."""
 
 
 @st.composite

@@ -23,6 +23,15 @@ pytestmark = pytest.mark.color_material
         vertices=Vertices([(0.0, 0.0, 0.0, 1.0)], None, [(1.0, 0.0, 0.0, 0.5)]),
     )
 )
+# emission tracks (0.5, 0.25, 0), nothing lit but the scene ambient: 0.5 + 0.04, 0.25 + 0.04, 0.04
+@example(
+    scene=Scene(
+        primitive="points",
+        modelview=VIEW,
+        color_material=ColorMaterial(True, "front", "emission"),
+        vertices=Vertices([(0.0, 0.0, 0.0, 1.0)], None, [(0.5, 0.25, 0.0, 1.0)]),
+    )
+)
 @given(scene=color_material())
 def test_color_material(litmus, scene: Scene) -> None:
     litmus.check(scene)

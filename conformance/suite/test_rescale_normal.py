@@ -23,6 +23,16 @@ pytestmark = pytest.mark.rescale_normal
         vertices=Vertices([(0.0, 0.0, 0.0, 1.0)]),
     )
 )
+# GL_NORMALIZE alone (no rescale), scale (1, 3, 1), a normal of length 2: only normalising makes it unit again
+@example(
+    scene=Scene(
+        lights=(Light(),),
+        primitive="points",
+        normalize=True,
+        modelview=column_major(np.asarray(VIEW).reshape(4, 4).T @ np.diag([1.0, 3.0, 1.0, 1.0])),
+        vertices=Vertices([(0.0, 0.0, 0.0, 1.0)], [(0.0, 1.2, 1.6)]),
+    )
+)
 @given(scene=rescale_normal())
 def test_rescale_normal(litmus, scene: Scene) -> None:
     litmus.check(scene)

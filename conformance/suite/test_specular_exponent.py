@@ -8,8 +8,8 @@ import pytest
 from hypothesis import example, given
 
 from conformance.expectations import deviation_scene
-from conformance.feature_scenes import VIEW, specular_exponent
-from oracle.scene import Light, Material, Materials, Scene, Vertices
+from conformance.feature_scenes import VIEW, specular_exponent, specular_exponent_zero
+from oracle.scene import BLACK, Light, Material, Materials, Scene, Vertices
 
 pytestmark = pytest.mark.specular_exponent
 
@@ -24,8 +24,35 @@ pytestmark = pytest.mark.specular_exponent
         vertices=Vertices([(0.0, 0.0, 0.0, 1.0)]),
     )
 )
+# light 45 degrees up, normal between it and the view: n.h = 0.981 (R.V = 0.924), shininess 10: 0.041 + 0.8 * 0.92
+# + 0.981^10; the Phong form, a 1% error in the exponent or a dropped half vector's normalisation all show here
+@example(
+    scene=Scene(
+        lights=(Light(position=(0.0, 0.70710677, 0.70710677, 0.0)),),
+        primitive="points",
+        modelview=VIEW,
+        material=Materials(*(Material(specular=(1.0, 1.0, 1.0, 1.0), shininess=10.0),) * 2),
+        vertices=Vertices([(0.0, 0.0, 0.0, 1.0)], [(0.0, 0.5, 0.8660254)]),
+    )
+)
+# shininess 0, n.VP = 0.56 > 0 > n.h: 0^0 = 1, the full specular colour (an implementation's pow(0, 0) = 0 loses it)
+@example(
+    scene=Scene(
+        lights=(Light(position=(0.99875, 0.0, 0.0499376, 0.0)),),
+        primitive="points",
+        modelview=VIEW,
+        material=Materials(*(Material(diffuse=BLACK, specular=(1.0, 1.0, 1.0, 1.0), shininess=0.0),) * 2),
+        vertices=Vertices([(0.0, 0.0, 0.0, 1.0)], [(0.6, 0.0, -0.8)]),
+    )
+)
 @given(scene=specular_exponent())
 def test_specular_exponent(litmus, scene: Scene) -> None:
+    litmus.check(scene)
+
+
+@given(scene=specular_exponent_zero())
+def test_specular_exponent_zero(litmus, scene: Scene) -> None:
+    """Shininess 0 where n.VP > 0 >= n.h: the specular factor is 0^0 = 1, attenuated as the diffuse."""
     litmus.check(scene)
 
 

@@ -11,7 +11,7 @@ from oracle.scene import BLACK, Light, LightModel, Material, Materials, Scene, V
 pytestmark = pytest.mark.specular_local_eye_half_angle
 
 
-# the light to the side: h between x and z
+# the light to the side: h between x and z (the vertex off the view axis, where the local eye vector differs)
 @example(
     scene=Scene(
         lights=(Light(position=(1.0, 0.0, 0.0, 1.0), modelview=VIEW),),
@@ -19,7 +19,7 @@ pytestmark = pytest.mark.specular_local_eye_half_angle
         modelview=VIEW,
         light_model=LightModel(local_viewer=True),
         material=Materials(*(Material(diffuse=BLACK, specular=(1.0, 1.0, 1.0, 1.0), shininess=10.0),) * 2),
-        vertices=Vertices([(0.0, 0.0, 0.0, 1.0)], [(0.0, 0.0, 1.0)]),
+        vertices=Vertices([(-1.0, 0.5, 0.0, 1.0)], [(0.0, 0.0, 1.0)]),
     )
 )
 @given(scene=specular_local_eye_half_angle())

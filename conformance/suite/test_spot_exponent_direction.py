@@ -28,6 +28,16 @@ pytestmark = pytest.mark.spot_exponent_direction
         vertices=Vertices([(0.0, 0.0, 0.0, 1.0)]),
     )
 )
+# a directional spotlight: cos = 0.8 inside its 60 degree cone, so 0.8^2 of the diffuse (the cone applies to w = 0 too)
+@example(
+    scene=Scene(
+        lights=(Light(position=(0.0, 0.6, 0.8, 0.0), spot_direction=(0.0, 0.0, -1.0), spot_cutoff=60.0,
+                      spot_exponent=2.0),),
+        primitive="points",
+        modelview=VIEW,
+        vertices=Vertices([(0.0, 0.0, 0.0, 1.0)], [(0.0, 0.6, 0.8)]),
+    )
+)
 @given(scene=spot_exponent_direction())
 def test_spot_exponent_direction(litmus, scene: Scene) -> None:
     litmus.check(scene)

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import example, given
 
 from conformance.expectations import deviation_scene
-from conformance.feature_scenes import VIEW, two_sided
+from conformance.feature_scenes import VIEW, two_sided, two_sided_zero_shininess
 from oracle.scene import Light, LightModel, Material, Materials, Scene, Vertices
 
 pytestmark = pytest.mark.two_sided
@@ -26,6 +26,12 @@ pytestmark = pytest.mark.two_sided
 )
 @given(scene=two_sided())
 def test_two_sided(litmus, scene: Scene) -> None:
+    litmus.check(scene)
+
+
+@given(scene=two_sided_zero_shininess())
+def test_two_sided_zero_shininess(litmus, scene: Scene) -> None:
+    """Back shininess 0 on a back face lit at n.VP > 0 >= n.h: the back specular factor is 0^0 = 1."""
     litmus.check(scene)
 
 
