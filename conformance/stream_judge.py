@@ -269,24 +269,66 @@ def judge_stream(stream: CallStream, execution: Execution, result: Any, second_l
                  error_models: dict[str, StreamDeviation] | None = None,
                  limits: dict[str, int] | None = None) -> StreamJudgement:
     """The verdict on one stream's "calls" probe result against the oracle's execution of it; a failure is
-    judged again under each known state-machine deviation (``error_models``): known if one explains it.
+    judged again under each known state-machine deviation (``error_models``), then under all of those that
+    run another stream or other draws together: known if that explains it.
     ``limits``: the backend's GL_MAX_LIGHTS and stack depths, for the state machine's runs of the models."""
     exact = _judge_stream(stream, execution, result, second_look, error_models)
     if exact.status < Status.FAIL or not error_models:
         return exact
-    from oracle.glstate import execute
-
-    for name, model in error_models.items():
-        if model.rewrite is None:
-            continue
-        again = _judge_stream(stream, execute(model.rewrite(stream), **(limits or {})), result, second_look,
-                              error_models)
+    runs = {name: m for name, m in error_models.items() if m.rewrite is not None or m.draws is not None}
+    tries = [{name: m} for name, m in runs.items()] + ([runs] if len(runs) > 1 else [])
+    for models in tries:
+        again = _judge_stream(stream, _model_execution(stream, list(models.values()), limits or {}), result,
+                              second_look, error_models)
         if again.status < Status.FAIL:
+            names = "+".join(models)
             again.status, again.exact_status = Status.KNOWN, exact.status.label
-            again.known = tuple(sorted({*again.known, name}))
-            again.detail = f"known ({name}): " + again.detail
+            again.known = tuple(sorted({*again.known, *models}))
+            again.detail = f"known ({names}): " + again.detail
             return again
     return exact
+
+
+def _model_execution(stream: CallStream, models: list[StreamDeviation], limits: dict[str, int]) -> Execution:
+    """The state machine on the stream as the models have the backend run it: each ``rewrite`` in turn, with
+    the draws of the (first) ``draws`` model."""
+    from oracle.glstate import execute
+
+    for model in models:
+        if model.rewrite is not None:
+            stream = model.rewrite(stream)
+    redraw = next((m.draws for m in models if m.draws is not None), None)
+    return execute(stream, **limits) if redraw is None else _execute_redrawn(stream, redraw, **limits)
+
+
+def _execute_redrawn(stream: CallStream, redraw: Callable[[str, int, bool], list[int] | None], *,
+                     max_lights: int = 8, max_modelview_depth: int = 32, max_projection_depth: int = 2) -> Execution:
+    """``oracle.glstate.execute`` with a machine that draws, where ``redraw`` gives rows, those received vertices
+    instead of all of them (a ``draws`` model of ``oracle.stream_deviations``)."""
+    from oracle.calls import stream_problems
+    from oracle.glstate import GLState, Machine
+
+    class Redrawing(Machine):
+        def _emit(self, ordinal: int, path: tuple[int, ...], primitive: str, positions: np.ndarray,
+                  normals: np.ndarray, colors: np.ndarray, materials: Any, epochs: Any, elements: Any,
+                  extra: Any = (), provenance: Any = None) -> None:
+            n = len(positions)
+            rows = redraw(primitive, n, len(path) > 1)  # path (call, list entry, ...): executed from a list
+            if rows is not None:
+                positions, normals, colors = positions[rows], normals[rows], colors[rows]
+                epochs = None if epochs is None else [epochs[i] for i in rows]
+                elements = tuple(elements[i] for i in rows) if elements and len(elements) == n else elements
+            super()._emit(ordinal, path, primitive, positions, normals, colors, materials, epochs, elements, extra,
+                          provenance)
+
+    problems = stream_problems(stream)
+    if problems:
+        raise ValueError(f"call stream {stream.name or '(unnamed)'}: {problems[0]}")
+    depths = {"modelview": max_modelview_depth, "projection": max_projection_depth, "texture": 2}
+    machine = Redrawing(GLState(max_lights=max_lights, max_depths=depths, viewport=(0, 0, 64, 64)))
+    machine.run(stream)
+    return Execution(sorted(machine.draws, key=lambda d: d.ordinal), machine.queries, machine.errors,
+                     machine.unmodelled, machine.state)
 
 
 def _judge_stream(stream: CallStream, execution: Execution, result: Any, second_look: DrawJudge | None,

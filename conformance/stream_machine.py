@@ -254,11 +254,24 @@ class StreamMachine(RuleBasedStateMachine):
             self.emit("glGetFloatv", "GL_CURRENT_COLOR" if kind == "color" else "GL_CURRENT_NORMAL")
 
     def teardown(self) -> None:
+        if _cut_short():
+            return
         if self.compiling is not None:
             self.emit("glEndList")
         if any(c.name in ("glEnd", "glDrawArrays", "glDrawElements", "glCallList", "glGetLightfv", "glGetMaterialfv",
                           "glGetFloatv") for c in self.calls):
             type(self).check(stream_of(self.calls, sorted(self.groups)))
+
+
+def _cut_short() -> bool:
+    """Whether hypothesis stopped this example before its end (its data ran out, as when a saved example is
+    replayed against changed rules). Hypothesis then discards the example together with any exception teardown
+    raises (hypothesis.core: an error in a finally block while the data is frozen), so a stream checked here
+    would be recorded as a failure in a test that passes."""
+    from hypothesis.control import current_build_context, currently_in_test_context
+
+    data = getattr(current_build_context(), "data", None) if currently_in_test_context() else None
+    return bool(getattr(data, "frozen", False))
 
 
 def stream_of(calls: Iterable[Call], groups: list[str]) -> CallStream:

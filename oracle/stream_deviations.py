@@ -1,15 +1,20 @@
 """Known deviations of implementations in call streams: what a GL does instead of GL 2.1, call by call.
 
 ``oracle.deviations`` models deviations of the lighting equation (what a draw's colours are instead);
-these model deviations of the state machine around it, in one of two forms:
+these model deviations of the state machine around it, in one of three forms:
 
 - ``moved_reads``: where a backend with the deviation reads errors instead, among the points where the
   calls probe reads them (after every call; after glEnd inside a Begin/End, docs/call-streams.md): a read
   that itself raises GL_INVALID_OPERATION and returns nothing, so that what it should have returned (or
-  that GL_INVALID_OPERATION) comes at the next read;
+  that GL_INVALID_OPERATION) comes at a later read;
 - ``rewrite``: the stream the backend in effect executes, for oracle.glstate to run instead of the real
-  one. A call whose effect is undefined in the implementation becomes an unmodelled call
-  (``UNDEFINED_CALL``), so that the state machine judges nothing that depends on it.
+  one (call for call, so that every call keeps its index). A call whose effect is undefined in the
+  implementation becomes an unmodelled call (``UNDEFINED_CALL``), so that the state machine judges nothing
+  that depends on it;
+- ``draws``: the vertices the backend draws instead, where it draws others than GL 2.1 says: for a draw of
+  ``n`` vertices of a primitive, executed from a display list or not, the received vertices (by index, a
+  vertex repeated where the backend repeats it) it draws, or None where it draws them as the spec says. The
+  stream judge runs the state machine with draws so made (``conformance.stream_judge``).
 """
 
 from __future__ import annotations
@@ -18,6 +23,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from oracle.calls import Call, CallStream, enum_value
+from oracle.glstate_unmodelled import compiled
+from oracle.scene import PRIMITIVES
 
 VERTEX_CALLS = frozenset({"glVertex2f", "glVertex3f", "glVertex4f", "glVertex2fv", "glVertex3fv", "glVertex4fv"})
 ATTRIBUTE_PREFIXES = ("glNormal", "glColor", "glMaterial", "glTexCoord")
@@ -32,40 +39,84 @@ class StreamDeviation:
     """A deviation of the state machine: its description, and the errors it adds or the stream it runs."""
 
     summary: str
-    moved_reads: Callable[[CallStream], dict[int, int]] | None = None  # failing read point -> the next one
+    moved_reads: Callable[[CallStream], dict[int, int]] | None = None  # failing read point -> a later one
     rewrite: Callable[[CallStream], CallStream] | None = None
+    draws: Callable[[str, int, bool], list[int] | None] | None = None  # (primitive, n, from a list) -> rows
 
 
 def _family(name: str) -> str | None:
     return next((p for p in ATTRIBUTE_PREFIXES if name.startswith(p)), None)
 
 
+_FACES = {0x0404: ("front",), 0x0405: ("back",), 0x0408: ("front", "back")}  # GL_FRONT, GL_BACK, GL_FRONT_AND_BACK
+# GL_AMBIENT, GL_DIFFUSE, GL_SPECULAR, GL_EMISSION, GL_SHININESS; GL_AMBIENT_AND_DIFFUSE sets the first two
+_MATERIAL_PNAMES = {0x1200: (0x1200,), 0x1201: (0x1201,), 0x1202: (0x1202,), 0x1600: (0x1600,), 0x1601: (0x1601,),
+                    0x1602: (0x1200, 0x1201)}
+SHININESS, MAX_SHININESS = 0x1601, 128.0
+
+
+def _material_attributes(c: Call) -> tuple[tuple[str, int], ...]:
+    """The (face, property) slots a glMaterial call stores: none where it raises an error (a bad face or
+    property, a shininess outside [0, 128])."""
+    faces = _FACES.get(enum_value(c.args[0]) or -1, ()) if len(c.args) == 3 else ()
+    pname = enum_value(c.args[1]) if faces else None
+    value = c.args[2][0] if isinstance(c.args[-1], (list, tuple)) and c.args[-1] else c.args[-1]
+    if pname == SHININESS and not (isinstance(value, (int, float)) and 0.0 <= value <= MAX_SHININESS):
+        return ()
+    return tuple((f, n) for f in faces for n in _MATERIAL_PNAMES.get(pname or -1, ()))
+
+
+def _vertex_attributes(c: Call) -> dict[tuple, int]:
+    """The vertex attributes a call inside Begin/End sets, each with its size (Mesa's vbo keeps one slot per
+    material property and face, and a colour or texture coordinate's slot grows to the largest size seen)."""
+    family = _family(c.name)
+    if family == "glMaterial":
+        return {("material", *slot): 1 for slot in _material_attributes(c)}
+    if family is None:
+        return {}
+    digits = [ch for ch in c.name[len(family):] if ch.isdigit()]
+    return {(family,): int(digits[0]) if digits else 3}
+
+
+def _flush_point(stream: CallStream, after: int) -> int | None:
+    """The first call after ``after`` that a list being compiled records (or glEndList): where Mesa's display-list
+    save path flushes its pending vertices. Queries, glGetError and client-state calls are executed at once."""
+    return next((j for j in range(after + 1, len(stream.calls))
+                 if stream.calls[j].name == "glEndList" or compiled(stream.calls[j].name)), None)
+
+
 def _dangling_attribute_get_error(stream: CallStream) -> dict[int, int]:
     """Mesa 22.3: while a display list is compiled with GL_COMPILE_AND_EXECUTE, after a glEnd whose Begin/End
-    set a vertex attribute (glNormal, glColor, glMaterial, glTexCoord) after a glVertex, glGetError made before
-    any other call may return GL_NO_ERROR but record GL_INVALID_OPERATION (as if still inside Begin/End); the
-    next read then returns the error recorded first: one the Begin/End raised, else that GL_INVALID_OPERATION.
-    Seen on Mesa: "V C V" does it, "C V C V" does not, "C V | V C V" (the kind already set by an earlier
-    Begin/End of the list) does not; the exact rule is Mesa's vertex-format bookkeeping, so the model allows
-    the moved read at every such glEnd, and the judge takes it only where the read as the spec has it fails."""
+    set a vertex attribute for the first time after a glVertex (a normal, colour, material property of a face or
+    texture coordinate not yet set since its glBegin, or a colour with more components than before: Mesa's vbo
+    then widens the vertex format mid-primitive), glGetError returns GL_NO_ERROR but records
+    GL_INVALID_OPERATION, as if still inside Begin/End, until the next call the list records (a glPassThrough
+    marker, glEndList ...; queries and client-state calls do not end it). The read after that call returns the
+    error recorded first: one the Begin/End raised, else that GL_INVALID_OPERATION. Seen on Mesa: "V N", "V M V",
+    "N V M", "Mfront V Mback", "Color3 V Color4" do it; "N V N", "M V M", "Color4 V Color3" and a Begin/End with
+    no vertex do not."""
     out: dict[int, int] = {}
     compiling_ce = inside = triggered = False
     vertices = 0
+    attributes: dict[tuple, int] = {}
     for k, c in enumerate(stream.calls):
         if c.name == "glNewList" and not inside and len(c.args) == 2:
             compiling_ce = enum_value(c.args[1]) == COMPILE_AND_EXECUTE
         elif c.name == "glEndList" and not inside:
             compiling_ce = False
         elif c.name == "glBegin" and not inside:
-            inside, triggered, vertices = True, False, 0
+            inside, triggered, vertices, attributes = True, False, 0, {}
         elif inside and c.name in VERTEX_CALLS:
             vertices += 1
-        elif inside and _family(c.name):
-            triggered |= vertices > 0
         elif inside and c.name == "glEnd":
             inside = False
-            if compiling_ce and triggered and k + 1 < len(stream.calls):
-                out[k] = k + 1
+            flush = _flush_point(stream, k) if compiling_ce and triggered else None
+            if flush is not None:
+                out[k] = flush
+        elif inside:
+            for key, size in _vertex_attributes(c).items():
+                triggered |= vertices > 0 and size > attributes.get(key, 0)
+                attributes[key] = max(size, attributes.get(key, 0))
     return out
 
 
@@ -99,6 +150,17 @@ def _dangling_list_attribute(stream: CallStream) -> CallStream:
     return CallStream(tuple(calls), stream.name, stream.comment, stream.meta)
 
 
+def _padded_list_draw(primitive: str, n: int, from_list: bool) -> list[int] | None:
+    """Mesa 22.3 (the display-list save path, vbo_save): a draw compiled into a display list whose vertices make
+    no complete primitive (glDrawArrays(GL_TRIANGLES, 0, 1), glBegin(GL_QUADS) with three glVertex) is, when
+    the list executes, drawn with its last vertex repeated up to the primitive's least count (3 for triangles,
+    strips, fans and polygons, 2 for lines, 4 for quads and quad strips), each copy lit as that vertex.
+    GL 2.1 2.6.1: an incomplete primitive is ignored. A draw with enough vertices for one primitive loses its
+    incomplete tail as the spec says, and the draw GL_COMPILE_AND_EXECUTE executes at once is right."""
+    least = PRIMITIVES[primitive][0]
+    return [*range(n), *[n - 1] * (least - n)] if from_list and 0 < n < least else None
+
+
 STREAM_DEVIATIONS: dict[str, StreamDeviation] = {
     "get_error_inside_after_dangling_attribute": StreamDeviation(
         "glGetError right after a Begin/End that ends with a vertex attribute, while a GL_COMPILE_AND_EXECUTE "
@@ -106,5 +168,8 @@ STREAM_DEVIATIONS: dict[str, StreamDeviation] = {
     "dangling_list_attribute_undefined": StreamDeviation(
         "a vertex attribute set after the last glVertex of a Begin/End compiled into a display list has an "
         "undefined effect", rewrite=_dangling_list_attribute),
+    "list_incomplete_primitive_padded": StreamDeviation(
+        "a draw executed from a display list whose vertices make no complete primitive is drawn with its last "
+        "vertex repeated up to the primitive's least count", draws=_padded_list_draw),
 }
 """Name -> model, the names the expectations files use in ``model``."""
