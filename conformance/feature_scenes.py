@@ -280,7 +280,11 @@ def spot_exponent_direction(draw: st.DrawFn) -> Scene:
     lt = draw(light(0, spot=True, colors=("diffuse",)))
     if draw(st.integers(0, 3)):
         lt = replace(lt, spot_direction=aimed_spot_direction(lt, VIEW, draw(unit_vector()), draw(f32(0, 0.5))))
-    return draw(points_scene((lt,), z_min=-1.0, material=_both(_material(draw, ("diffuse",)))))
+    if draw(st.integers(0, 3)):  # a cone wide enough to hold points and an exponent that shapes it, in 3 of 4
+        lt = replace(lt, spot_cutoff=draw(f32(25, 90)), spot_exponent=draw(f32(0.5, 24)))
+    # normals toward the viewer (and so toward the lights in front) in 3 draws of 4: an unlit point shows nothing
+    z_min = -1.0 if draw(st.integers(0, 3)) == 0 else 0.2
+    return draw(points_scene((lt,), z_min=z_min, material=_both(_material(draw, ("diffuse",)))))
 
 
 @st.composite
