@@ -120,8 +120,9 @@ def test_order_bugs_are_caught_by_the_stateful_suite_not_by_the_scene_suite(tmp_
     assert fails and any(c.get("stream") for c in fails)
     minimal = [c for c in fails if c.get("stream")][-1]  # hypothesis runs the minimal example last
     calls = minimal["stream"]["calls"]
-    # shrunk to a few distinct calls (hypothesis's stateful shrinking leaves some repeats of a no-op glColor)
-    assert len({json.dumps(c) for c in calls}) <= 10, calls
+    # shrunk to a few distinct calls (hypothesis's stateful shrinking leaves some repeats of a no-op glColor, and
+    # a rule step can be several calls: the light-model rule sets all four of its parameters)
+    assert len({json.dumps(c) for c in calls}) <= 12, calls
     assert any(c[0] == "glBegin" for c in calls) and len(calls) <= 40, calls
 
 

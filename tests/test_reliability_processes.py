@@ -74,6 +74,32 @@ def workers_of(pid: int) -> list[int]:
     return out
 
 
+def signal_each_when_it_hangs(runs: dict[signal.Signals, subprocess.Popen], tmp_path: Path,
+                              watched: dict[signal.Signals, list[int]], processes_of, die_within: float) -> None:
+    """Send each run its signal once a GL worker of it hangs, keeping in ``watched`` the processes
+    ``processes_of(pid)`` found below it then; wait for the run to end and those processes to die. Whatever
+    fails, no run and no watched process is left behind."""
+    try:
+        for s, proc in runs.items():
+            report = tmp_path / s.name
+            wait_for(lambda r=report, p=proc: hang_mark(r).exists() or p.poll() is not None, 120,
+                     f"a GL worker of the {s.name} run to hang")
+            assert proc.poll() is None, (report.parent / f"{report.name}.log").read_text()[-2000:]
+            watched[s] = processes_of(proc.pid)
+            assert watched[s], f"no GL worker under the {s.name} run"
+            proc.send_signal(s)
+        for s, proc in runs.items():
+            proc.wait(timeout=60)
+            wait_for(lambda s=s: not any(alive(w) for w in watched[s]), die_within,
+                     f"every watched process of the {s.name} run to end")
+    finally:
+        for proc in runs.values():
+            if proc.poll() is None:
+                proc.kill()
+        for pid in (w for ws in watched.values() for w in ws if alive(w)):  # a failure must leave no orphan either
+            os.kill(pid, signal.SIGKILL)
+
+
 def descendants_of(pid: int) -> list[int]:
     """Every process below ``pid``: xdist workers, their GL workers, the report watcher."""
     children: dict[int, list[int]] = {}
@@ -131,24 +157,7 @@ def test_items1_2_signals_end_runs_cleanly_and_sigkill_leaves_an_up_to_date_repo
     features = "ambient_light,ambient_scene,diffuse,emission,specular_exponent"  # run in this order
     runs = {s: start_run(tmp_path / s.name, HANGS_LATER, features, "--probe", "point", "-n", "0") for s in signals}
     workers: dict[signal.Signals, list[int]] = {}
-    try:
-        for s, proc in runs.items():
-            report = tmp_path / s.name
-            wait_for(lambda r=report, p=proc: hang_mark(r).exists() or p.poll() is not None, 120,
-                     f"the {s.name} run's worker to hang")
-            assert proc.poll() is None, (report.parent / f"{report.name}.log").read_text()[-2000:]
-            workers[s] = workers_of(proc.pid)
-            assert workers[s], f"no GL worker under the {s.name} run"
-            proc.send_signal(s)
-        for s, proc in runs.items():
-            proc.wait(timeout=60)
-            wait_for(lambda s=s: not any(alive(w) for w in workers[s]), 10, f"the {s.name} run's worker to die")
-    finally:
-        for proc in runs.values():
-            if proc.poll() is None:
-                proc.kill()
-        for pid in (w for ws in workers.values() for w in ws if alive(w)):  # a failure must leave no orphan either
-            os.kill(pid, signal.SIGKILL)
+    signal_each_when_it_hangs(runs, tmp_path, workers, workers_of, 10)
     for s, proc in runs.items():
         report = tmp_path / s.name
         if s == signal.SIGKILL:
@@ -209,24 +218,8 @@ def test_signals_end_a_run_spread_over_xdist_workers_and_leave_no_process(tmp_pa
     runs = {s: start_run(tmp_path / s.name, HANGS_LATER, features, "--probe", "point", "-n", "2", hang_after=10)
             for s in (signal.SIGTERM, signal.SIGKILL)}
     below: dict[signal.Signals, list[int]] = {}
-    try:
-        for s, proc in runs.items():
-            report = tmp_path / s.name
-            wait_for(lambda r=report, p=proc: hang_mark(r).exists() or p.poll() is not None, 120,
-                     f"a worker of the {s.name} run to hang")
-            assert proc.poll() is None, (report.parent / f"{report.name}.log").read_text()[-2000:]
-            below[s] = descendants_of(proc.pid)
-            assert workers_of_any(below[s]), f"no GL worker below the {s.name} run's xdist workers"
-            proc.send_signal(s)
-        for s, proc in runs.items():
-            proc.wait(timeout=60)
-            wait_for(lambda s=s: not any(alive(w) for w in below[s]), 30, f"every process of the {s.name} run to end")
-    finally:
-        for proc in runs.values():
-            if proc.poll() is None:
-                proc.kill()
-        for pid in (w for ws in below.values() for w in ws if alive(w)):
-            os.kill(pid, signal.SIGKILL)
+    signal_each_when_it_hangs(runs, tmp_path, below, descendants_of, 30)
+    assert all(workers_of_any(pids) for pids in below.values()), "each run had GL workers below its xdist workers"
     assert runs[signal.SIGTERM].returncode == 128 + signal.SIGTERM
     assert json.loads((tmp_path / "SIGTERM" / "run.json").read_text())["state"] == "interrupted"
     assert runs[signal.SIGKILL].returncode == -signal.SIGKILL
