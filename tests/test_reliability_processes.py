@@ -218,8 +218,7 @@ def test_signals_end_a_run_spread_over_xdist_workers_and_leave_no_process(tmp_pa
     runs = {s: start_run(tmp_path / s.name, HANGS_LATER, features, "--probe", "point", "-n", "2", hang_after=10)
             for s in (signal.SIGTERM, signal.SIGKILL)}
     below: dict[signal.Signals, list[int]] = {}
-    signal_each_when_it_hangs(runs, tmp_path, below, descendants_of, 30)
-    assert all(workers_of_any(pids) for pids in below.values()), "each run had GL workers below its xdist workers"
+    signal_each_when_it_hangs(runs, tmp_path, below, descendants_with_gl_workers, 30)
     assert runs[signal.SIGTERM].returncode == 128 + signal.SIGTERM
     assert json.loads((tmp_path / "SIGTERM" / "run.json").read_text())["state"] == "interrupted"
     assert runs[signal.SIGKILL].returncode == -signal.SIGKILL
@@ -227,6 +226,7 @@ def test_signals_end_a_run_spread_over_xdist_workers_and_leave_no_process(tmp_pa
     assert json.loads((tmp_path / "SIGKILL" / "run.json").read_text())["state"] == "killed"
 
 
-def workers_of_any(pids: list[int]) -> list[int]:
-    """The GL worker processes among ``pids``' children."""
-    return [w for pid in pids for w in workers_of(pid)]
+def descendants_with_gl_workers(pid: int) -> list[int]:
+    """Every process below ``pid`` if GL workers are among them (below its xdist workers), else none."""
+    below = descendants_of(pid)
+    return below if any(workers_of(p) for p in below) else []
