@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -32,3 +33,18 @@ def test_unknown_feature_is_a_usage_error(capsys: pytest.CaptureFixture[str], tm
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "--features: unknown feature(s) nope; known: emission" in err
     assert not (tmp_path / "r").exists()  # nothing was started
+
+
+def test_the_litmus_command_finds_a_backend_module_in_the_current_directory(tmp_path: Path) -> None:
+    """As the README's broken-backend demo runs it: `litmus run --backend module:Class`, the module beside the
+    caller (python -m finds it there; the installed console script must too, and so must its xdist workers)."""
+    (tmp_path / "my_backend.py").write_text(
+        "from conformance.backends.oracle_backend import OracleBackend\n\n\n"
+        "class Mine(OracleBackend):\n    def __init__(self, name='mine'):\n        super().__init__(name)\n")
+    litmus = shutil.which("litmus")
+    assert litmus, "the litmus console script is installed"
+    proc = subprocess.run([litmus, "run", "--backend", "my_backend:Mine", "--features", "diffuse,emission",
+                           "--profile", "dev", "--probe", "point", "-n", "2", "--report", str(tmp_path / "r")],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, (proc.stdout + proc.stderr)[-2000:]
+    assert "0 new failures" in proc.stdout

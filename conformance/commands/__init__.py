@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import functools
+import os
 import sys
 from collections.abc import Sequence
 
@@ -58,6 +59,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     from oracle.calls import StreamFormatError
     from oracle.scene import SceneError
 
+    if argv is None and "" not in sys.path and os.getcwd() not in sys.path:
+        # as the litmus command: a --backend package.module:Class (yours, or tests.broken_backends) is found in
+        # the current directory, as `python -m conformance.commands` finds it; xdist workers get this path too
+        sys.path.insert(0, os.getcwd())
     args = _parser().parse_args(argv)
     previous = signals.install()
     try:
