@@ -20,6 +20,7 @@ command) and by call index.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from types import SimpleNamespace
@@ -275,7 +276,8 @@ def judge_stream(stream: CallStream, execution: Execution, result: Any, second_l
     exact = _judge_stream(stream, execution, result, second_look, error_models)
     if exact.status < Status.FAIL or not error_models:
         return exact
-    runs = {name: m for name, m in error_models.items() if m.rewrite is not None or m.draws is not None}
+    runs = {name: m for name, m in error_models.items()
+            if m.rewrite is not None or m.draws is not None or m.materials is not None}
     tries = [{name: m} for name, m in runs.items()] + ([runs] if len(runs) > 1 else [])
     for models in tries:
         again = _judge_stream(stream, _model_execution(stream, list(models.values()), limits or {}), result,
@@ -291,20 +293,35 @@ def judge_stream(stream: CallStream, execution: Execution, result: Any, second_l
 
 def _model_execution(stream: CallStream, models: list[StreamDeviation], limits: dict[str, int]) -> Execution:
     """The state machine on the stream as the models have the backend run it: each ``rewrite`` in turn, with
-    the draws of the (first) ``draws`` model."""
-    from oracle.glstate import execute
+    the draws of the (first) ``draws`` model and the materials of the (first) ``materials`` model."""
+    from oracle.glstate import Machine, execute
 
     for model in models:
         if model.rewrite is not None:
             stream = model.rewrite(stream)
     redraw = next((m.draws for m in models if m.draws is not None), None)
-    return execute(stream, **limits) if redraw is None else _execute_redrawn(stream, redraw, **limits)
+    held = next((m.materials(stream, Machine) for m in models if m.materials is not None), None)
+    if redraw is None and held is None:
+        return execute(stream, **limits)
+    return _execute_modelled(stream, redraw, held or {}, **limits)
 
 
-def _execute_redrawn(stream: CallStream, redraw: Callable[[str, int, bool], list[int] | None], *,
-                     max_lights: int = 8, max_modelview_depth: int = 32, max_projection_depth: int = 2) -> Execution:
+def _held_material(state: Any, held: dict[tuple[str, str], tuple[float, ...]]) -> dict:
+    """The state's material with the held values of the properties GL_COLOR_MATERIAL does not track now, where
+    GL's value is defined (one the spec leaves undefined stays so)."""
+    material = copy.deepcopy(state.material)
+    for (face, prop), value in held.items():
+        if (face, prop) not in state.tracked() and np.all(np.isfinite(material[face][prop])):
+            material[face][prop] = value
+    return material
+
+
+def _execute_modelled(stream: CallStream, redraw: Callable[[str, int, bool], list[int] | None] | None,
+                      held: dict[int, dict], *, max_lights: int = 8, max_modelview_depth: int = 32,
+                      max_projection_depth: int = 2) -> Execution:
     """``oracle.glstate.execute`` with a machine that draws, where ``redraw`` gives rows, those received vertices
-    instead of all of them (a ``draws`` model of ``oracle.stream_deviations``)."""
+    instead of all of them (a ``draws`` model of ``oracle.stream_deviations``), and lights an array draw with an
+    entry in ``held`` with that material (a ``materials`` model)."""
     from oracle.calls import stream_problems
     from oracle.glstate import GLState, Machine
 
@@ -313,11 +330,13 @@ def _execute_redrawn(stream: CallStream, redraw: Callable[[str, int, bool], list
                   normals: np.ndarray, colors: np.ndarray, materials: Any, epochs: Any, elements: Any,
                   extra: Any = (), provenance: Any = None) -> None:
             n = len(positions)
-            rows = redraw(primitive, n, len(path) > 1)  # path (call, list entry, ...): executed from a list
+            rows = redraw(primitive, n, len(path) > 1) if redraw else None  # path (call, entry, ...): from a list
             if rows is not None:
                 positions, normals, colors = positions[rows], normals[rows], colors[rows]
                 epochs = None if epochs is None else [epochs[i] for i in rows]
                 elements = tuple(elements[i] for i in rows) if elements and len(elements) == n else elements
+            if materials is None and ordinal in held:
+                materials, epochs = [_held_material(self.state, held[ordinal])], [0] * len(positions)
             super()._emit(ordinal, path, primitive, positions, normals, colors, materials, epochs, elements, extra,
                           provenance)
 

@@ -227,6 +227,38 @@ class _MesaMaterialState:
         self._flush_current()
         return dict(self.material)
 
+    # The calls of a call stream beyond litmus's scene calls (oracle.stream_deviations runs them)
+
+    def disable(self) -> None:  # glDisable(GL_COLOR_MATERIAL) while enabled
+        self._flush_vertices()
+        self._flush_current()
+        self.enabled = False
+
+    def attribute(self) -> None:  # glNormal (or another vertex attribute) outside glBegin/glEnd: buffered
+        self.update = True
+
+    def material_call(self, values: Mapping[Key, Color]) -> None:  # a valid glMaterial outside glBegin/glEnd
+        self.pending_material.update({k: _f32(c) for k, c in values.items()})
+        self.update = True
+
+    def state_change(self) -> None:  # a call that changes other state: FLUSH_VERTICES
+        self._flush_vertices()
+
+    def current_query(self) -> None:  # glGetFloatv of a current attribute: FLUSH_CURRENT
+        self._flush_current()
+
+    def begin(self) -> None:  # glBegin, after the probe's marker: attributes set outside are flushed in full
+        self._flush_vertices()
+        if self.pending_color is not None or self.pending_material:
+            self.stored = True
+            self._flush_vertices()
+
+    def end(self, vertices: int) -> None:  # glEnd: stored vertices to flush, if it had any
+        self.stored = self.stored or vertices > 0
+
+
+MesaMaterialState = _MesaMaterialState  # for oracle.stream_deviations, which runs it over call streams
+
 
 def mesa_color_material(material: Mapping[Key, Color], pending: Mapping[Key, Color], shininess_calls: Iterable[float],
                         stages: Iterable[tuple[str, str, Iterable[float]]], final: tuple[str, str]) -> dict[Key, Color]:

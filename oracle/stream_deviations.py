@@ -1,7 +1,7 @@
 """Known deviations of implementations in call streams: what a GL does instead of GL 2.1, call by call.
 
 ``oracle.deviations`` models deviations of the lighting equation (what a draw's colours are instead);
-these model deviations of the state machine around it, in one of three forms:
+these model deviations of the state machine around it, in one of four forms:
 
 - ``moved_reads``: where a backend with the deviation reads errors instead, among the points where the
   calls probe reads them (after every call; after glEnd inside a Begin/End, docs/call-streams.md): a read
@@ -14,15 +14,21 @@ these model deviations of the state machine around it, in one of three forms:
 - ``draws``: the vertices the backend draws instead, where it draws others than GL 2.1 says: for a draw of
   ``n`` vertices of a primitive, executed from a display list or not, the received vertices (by index, a
   vertex repeated where the backend repeats it) it draws, or None where it draws them as the spec says. The
-  stream judge runs the state machine with draws so made (``conformance.stream_judge``).
+  stream judge runs the state machine with draws so made (``conformance.stream_judge``);
+- ``materials``: the material the backend holds at each draw where it holds another than GL 2.1's: draw
+  ordinal -> (face, property) -> colour. The stream judge lights those draws with these values for the
+  properties GL_COLOR_MATERIAL does not track then (the tracked ones follow the vertex colours).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
-from oracle.calls import Call, CallStream, enum_value
+from oracle.calls import SIGNATURES, Call, CallStream, enum_value
+from oracle.deviations import Color, Key, MesaMaterialState
+from oracle.glstate_state import GLState, initial_material
 from oracle.glstate_unmodelled import compiled
 from oracle.scene import PRIMITIVES
 
@@ -42,6 +48,9 @@ class StreamDeviation:
     moved_reads: Callable[[CallStream], dict[int, int]] | None = None  # failing read point -> a later one
     rewrite: Callable[[CallStream], CallStream] | None = None
     draws: Callable[[str, int, bool], list[int] | None] | None = None  # (primitive, n, from a list) -> rows
+    # (stream, oracle.glstate.Machine) -> {draw: the material held}; the caller passes the state machine's class,
+    # which imports the lighting code that conformance.report (through the expectations) must not reach
+    materials: Callable[[CallStream, Any], dict[int, dict[Key, Color]]] | None = None
 
 
 def _family(name: str) -> str | None:
@@ -161,6 +170,93 @@ def _padded_list_draw(primitive: str, n: int, from_list: bool) -> list[int] | No
     return [*range(n), *[n - 1] * (least - n)] if from_list and 0 < n < least else None
 
 
+# Mesa 22.3's FLUSH_VERTICES points among the modelled calls (seen on llvmpipe): these flush always, the ones
+# below never, a glColorMaterial, glEnable / glDisable(GL_COLOR_MATERIAL) as Mesa's light.c and enable.c have it,
+# and every other call that is not a vertex attribute or query exactly where it changes GL's state
+_ALWAYS_FLUSH = frozenset({"glLoadIdentity", "glLoadMatrixf", "glLoadMatrixd", "glMultMatrixf", "glMultMatrixd",
+                           "glTranslatef", "glTranslated", "glRotatef", "glRotated", "glScalef", "glScaled",
+                           "glFrustum", "glOrtho", "glClear"})
+_NEVER_FLUSH = frozenset({"glGetError", "glGetLightfv", "glPushMatrix", "glPopMatrix", "glMatrixMode",
+                          "glEnableClientState", "glDisableClientState", "glVertexPointer", "glNormalPointer",
+                          "glColorPointer"})
+_CURRENT_ATTRIBUTES = (0x0B00, 0x0B02)  # GL_CURRENT_COLOR, GL_CURRENT_NORMAL: glGetFloatv flushes them
+_NOT_SIMULATED = frozenset({"glNewList", "glEndList", "glCallList"})
+_COLOR_MATERIAL = 0x0B57
+_STATE_FIELDS = ("lighting", "lights", "light_model_ambient", "local_viewer", "two_side", "color_control",
+                 "normalize", "rescale_normal", "shade_model", "front_face", "cull_face", "cull_mode", "depth_test",
+                 "depth_func", "depth_mask", "depth_range", "clear_depth", "viewport", "pixel_caps", "unknown_caps")
+_MATERIAL_PROPERTIES = {0x1200: "ambient", 0x1201: "diffuse", 0x1202: "specular", 0x1600: "emission"}
+
+
+def _fingerprint(state: GLState) -> str:
+    return repr([getattr(state, name) for name in _STATE_FIELDS])
+
+
+def _material_values(machine: Any, c: Call) -> dict[Key, Color]:
+    """The colour properties a valid glMaterial call stored (those GL_COLOR_MATERIAL tracks it leaves)."""
+    st = machine.state
+    slots = [(f, _MATERIAL_PROPERTIES.get(p)) for f, p in _material_attributes(c)]
+    return {(f, p): st.material[f][p] for f, p in slots if p and (f, p) not in st.tracked()}
+
+
+def _mesa_color_material_draws(stream: CallStream, machine_class: Any) -> dict[int, dict[Key, Color]]:
+    """Mesa 22.3: the material each array draw is lit with, where the stream's colour-material calls run through
+    Mesa's buffering of glColor / glMaterial and its flush points (oracle.deviations' MesaMaterialState, the
+    colour-material switch of deviation color_material_switch_alternates: a glColorMaterial that changes the
+    tracked face or property with no stored-vertices flush pending copies the pending glColor only into the newly
+    tracked properties). glColor, glNormal and glMaterial are buffered alike inside glBegin/glEnd and outside;
+    glBegin flushes what was set outside, and a glEnd after a glVertex leaves stored vertices to flush. The
+    material of a glBegin/glEnd draw itself is not predicted (Mesa lights it when vbo flushes it), and the
+    simulation ends at the first call it cannot follow (a display-list call, an unmodelled call): those draws
+    and later ones are left out, and so judged with GL's material."""
+    machine = machine_class(GLState())  # oracle.glstate.Machine: GL 2.1's state, to see where a call changes it
+    st = machine.state
+    mesa = MesaMaterialState({(f, p): v for f, props in initial_material().items() for p, v in props.items()
+                              if p in _MATERIAL_PROPERTIES.values()}, {}, ())
+    out: dict[int, dict[Key, Color]] = {}
+    inside: int | None = None  # the vertices of the glBegin/glEnd open now
+    for k, c in enumerate(stream.calls):
+        if c.name not in SIGNATURES or c.name in _NOT_SIMULATED:
+            break
+        before, ordinal, errors, enabled = _fingerprint(st), machine.ordinal, len(machine.errors), st.color_material
+        machine.top = k
+        machine.dispatch(c, (k,), 0, from_list=False)
+        if len(machine.errors) > errors:
+            continue  # an erroneous call changes nothing (Mesa checks before it flushes)
+        if c.name == "glBegin":
+            mesa.begin()
+            inside = 0
+        elif c.name == "glEnd":
+            mesa.end(inside or 0)
+            inside = None
+        elif c.name in VERTEX_CALLS:
+            if inside is None:
+                break  # outside glBegin/glEnd: no meaning (the state machine judges nothing after it)
+            inside += 1
+        elif c.name.startswith("glColor") and c.name not in ("glColorMaterial", "glColorPointer"):
+            mesa.color(st.color)
+        elif c.name.startswith("glNormal") and c.name != "glNormalPointer":
+            mesa.attribute()
+        elif c.name.startswith("glMaterial"):
+            mesa.material_call(_material_values(machine, c))
+        elif c.name == "glColorMaterial":
+            mesa.color_material(st.color_material_face, st.color_material_mode)
+        elif c.name in ("glEnable", "glDisable") and enum_value(c.args[0]) == _COLOR_MATERIAL:
+            if st.color_material != enabled:
+                (mesa.enable if st.color_material else mesa.disable)()
+        elif c.name in ("glDrawArrays", "glDrawElements"):
+            held = mesa.query()  # the marker's FLUSH_VERTICES, then the draw's flush of what vbo holds
+            out.update({n: held for n in range(ordinal, machine.ordinal)})
+        elif c.name == "glGetMaterialfv":
+            mesa.query()
+        elif c.name == "glGetFloatv":
+            if enum_value(c.args[0]) in _CURRENT_ATTRIBUTES:
+                mesa.current_query()
+        elif c.name in _ALWAYS_FLUSH or (c.name not in _NEVER_FLUSH and _fingerprint(st) != before):
+            mesa.state_change()
+    return out
+
+
 STREAM_DEVIATIONS: dict[str, StreamDeviation] = {
     "get_error_inside_after_dangling_attribute": StreamDeviation(
         "glGetError right after a Begin/End that ends with a vertex attribute, while a GL_COMPILE_AND_EXECUTE "
@@ -171,5 +267,9 @@ STREAM_DEVIATIONS: dict[str, StreamDeviation] = {
     "list_incomplete_primitive_padded": StreamDeviation(
         "a draw executed from a display list whose vertices make no complete primitive is drawn with its last "
         "vertex repeated up to the primitive's least count", draws=_padded_list_draw),
+    "color_material_switch_in_stream": StreamDeviation(
+        "a glColorMaterial switch leaves the properties tracked before it at an earlier glColor: each array draw "
+        "is lit with the material Mesa's glColor / glMaterial buffering and flush points hold",
+        materials=_mesa_color_material_draws),
 }
 """Name -> model, the names the expectations files use in ``model``."""

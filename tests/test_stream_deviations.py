@@ -12,7 +12,7 @@ from conformance.judge import Status
 from conformance.stream_judge import judge_stream
 from conformance.vocabulary import STREAM_PROBE
 from oracle.calls import CallStream, call, stream_from_json
-from oracle.glstate import execute
+from oracle.glstate import Machine, execute
 from oracle.stream_deviations import STREAM_DEVIATIONS
 
 STREAM_ENTRIES = [d for d in load_expectations("osmesa-llvmpipe")["deviations"] if "stream" in d]
@@ -116,3 +116,58 @@ def test_the_oracle_backend_shows_each_minimal_stream_fixed(oracle_backend, devi
     stream = stream_from_json(deviation["stream"])
     result = run_probe(oracle_backend, STREAM_PROBE, [stream])[0]
     assert judge_stream(stream, execute(stream), result).status <= Status.AMBIGUOUS
+
+
+CM = STREAM_DEVIATIONS["color_material_switch_in_stream"]
+BLUE, GREEN = (0.0, 0.0, 1.0, 1.0), (0.0, 1.0, 0.0, 1.0)
+# GL_COLOR_MATERIAL on both faces; a red glColor flushed out by the query, which leaves a stored-vertices flush
+# pending (Mesa's FLUSH_CURRENT); then blue, the calls between, green, and the switch to the back face alone
+CM_BEFORE = (*LISTED, call("glEnable", "GL_COLOR_MATERIAL"), call("glColor4f", 1.0, 0.0, 0.0, 1.0),
+             call("glGetFloatv", "GL_CURRENT_COLOR"), call("glColor4f", *BLUE))
+CM_AFTER = (call("glColor4f", *GREEN), call("glColorMaterial", "GL_BACK", "GL_AMBIENT_AND_DIFFUSE"),
+            call("glEnableClientState", "GL_VERTEX_ARRAY"), call("glVertexPointer", 3, "GL_FLOAT", 0, ROWS[:1]),
+            call("glDrawArrays", "GL_POINTS", 0, 1))
+# the calls between the blue and the green glColor, and whether Mesa 22.3 (llvmpipe) flushed the blue one out
+# there (then the switch finds green pending and copies it to the back face only; else it flushes green first)
+FLUSHED_ON_MESA = [
+    ((), False), ((call("glEnable", "GL_NORMALIZE"),), True), ((call("glEnable", "GL_LIGHTING"),), False),
+    ((call("glTranslatef", 0.0, 0.0, 0.0),), True), ((call("glPushMatrix"), call("glPopMatrix")), False),
+    ((call("glLightfv", "GL_LIGHT0", "GL_AMBIENT", (0.0, 0.0, 0.0, 1.0)),), False),
+    ((call("glLightfv", "GL_LIGHT0", "GL_AMBIENT", (0.0, 0.0, 0.0, 0.5)),), True),
+    ((call("glGetMaterialfv", "GL_FRONT", "GL_AMBIENT"),), True),
+    ((call("glGetLightfv", "GL_LIGHT0", "GL_AMBIENT"),), False),
+    ((call("glEnableClientState", "GL_VERTEX_ARRAY"),), False), ((call("glBegin", "GL_POINTS"), call("glEnd")), True),
+    ((call("glNormal3f", 0.0, 0.0, 1.0), call("glMatrixMode", "GL_PROJECTION"), call("glMatrixMode", "GL_MODELVIEW")),
+     False),
+]
+
+
+def switch_stream(between: tuple) -> CallStream:
+    return CallStream((*CM_BEFORE, *between, *CM_AFTER))
+
+
+def between_id(value: object) -> str:
+    return "+".join(c.name for c in value) or "nothing" if isinstance(value, tuple) else str(value)
+
+
+@pytest.mark.parametrize(("between", "flushed"), FLUSHED_ON_MESA, ids=between_id)
+def test_switch_model_follows_mesas_flush_points(between: tuple, flushed: bool) -> None:
+    held = CM.materials(switch_stream(between), Machine)
+    last = max(held)
+    assert held[last][("front", "diffuse")] == (BLUE if flushed else GREEN)
+    assert held[last][("back", "diffuse")] == GREEN
+
+
+@pytest.mark.parametrize(("between", "flushed"), FLUSHED_ON_MESA, ids=between_id)
+def test_switch_model_predicts_mesa(osmesa, between: tuple, flushed: bool) -> None:
+    s = switch_stream(between)
+    result = run_probe(osmesa, STREAM_PROBE, [s])[0]
+    execution = execute(s)
+    assert judge_stream(s, execution, result).status == (Status.FAIL if flushed else Status.PASS)
+    modelled = judge_stream(s, execution, result, error_models={"cm": CM})
+    assert modelled.status == (Status.KNOWN if flushed else Status.PASS), modelled.as_dict()
+
+
+def test_switch_model_leaves_display_lists_to_gl() -> None:
+    listed = CallStream((*CM_BEFORE, call("glNewList", 1, "GL_COMPILE"), call("glEndList"), *CM_AFTER))
+    assert CM.materials(listed, Machine) == {}
