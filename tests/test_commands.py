@@ -48,3 +48,16 @@ def test_the_litmus_command_finds_a_backend_module_in_the_current_directory(tmp_
                           cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, (proc.stdout + proc.stderr)[-2000:]
     assert "0 new failures" in proc.stdout
+
+
+def test_default_workers_spread_only_runs_big_enough_to_gain(monkeypatch: pytest.MonkeyPatch) -> None:
+    from conformance.commands import run
+
+    monkeypatch.setattr(run.os, "sched_getaffinity", lambda _pid: {0, 1}, raising=False)
+    assert run.default_workers([]) == "2"  # every feature
+    assert run.default_workers([f"f{k}" for k in range(run.MIN_FEATURES_FOR_WORKERS)]) == "2"
+    assert run.default_workers(["diffuse", "emission"]) is None  # starting workers would cost more
+    monkeypatch.setattr(run.os, "sched_getaffinity", lambda _pid: set(range(16)), raising=False)
+    assert run.default_workers([]) == str(run.MAX_DEFAULT_WORKERS)
+    monkeypatch.setattr(run.os, "sched_getaffinity", lambda _pid: {0}, raising=False)
+    assert run.default_workers([]) is None

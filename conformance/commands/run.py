@@ -34,7 +34,7 @@ def add_subcommand(sub: Any) -> None:
     p.add_argument("--junit", default=None, metavar="FILE", help="also write JUnit XML")
     p.add_argument("-n", "--workers", default=None,
                    help="pytest-xdist workers: a number, auto or 0 (one process). Default: one per CPU this "
-                   "process may use, at most 4, when more than one feature runs; one process otherwise")
+                   "process may use, at most 4, when all features or at least 9 run; one process otherwise")
     p.add_argument("--pytest-args", default="", help="extra arguments passed to pytest, as one string")
     add_expectation_arguments(p)
     p.set_defaults(func=run_command)
@@ -105,16 +105,20 @@ def _workers_problem(workers: str | None) -> str:
 
 MAX_DEFAULT_WORKERS = 4
 """Beyond this many xdist workers the ci profile's 60 tests gain little: each worker starts its own GL worker."""
+MIN_FEATURES_FOR_WORKERS = 9
+"""Below this many features, starting the workers (about 3 s) costs more than they save: measured on 2 CPUs,
+3 features' dev run took 6.5-7.3 s in one process and 8.6-9.2 s on two workers; 8 features broke even."""
 
 
 def default_workers(features: list[str]) -> str | None:
-    """The -n a run gets when none is given: one worker per usable CPU (at most MAX_DEFAULT_WORKERS) when more
-    than one feature runs and pytest-xdist is installed; None (one process) otherwise. Each test's examples and
-    verdicts do not depend on the worker that runs it (tests/test_run_determinism.py)."""
+    """The -n a run gets when none is given: one worker per usable CPU (at most MAX_DEFAULT_WORKERS) when every
+    feature runs, or at least MIN_FEATURES_FOR_WORKERS, and pytest-xdist is installed; None (one process)
+    otherwise. Each test's examples and verdicts do not depend on the worker that runs it
+    (tests/test_run_determinism.py)."""
     import importlib.util
 
     cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    if cpus < 2 or len(features) == 1 or importlib.util.find_spec("xdist") is None:
+    if cpus < 2 or 0 < len(features) < MIN_FEATURES_FOR_WORKERS or importlib.util.find_spec("xdist") is None:
         return None
     return str(min(cpus, MAX_DEFAULT_WORKERS))
 
