@@ -303,7 +303,7 @@ def _model_execution(stream: CallStream, models: list[StreamDeviation], limits: 
     held = next((m.materials(stream, Machine) for m in models if m.materials is not None), None)
     if redraw is None and held is None:
         return execute(stream, **limits)
-    return _execute_modelled(stream, redraw, held or {}, **limits)
+    return execute(stream, **limits, machine_class=_modelled_machine(redraw, held or {}))
 
 
 def _held_material(state: Any, held: dict[tuple[str, str], tuple[float, ...]]) -> dict:
@@ -316,14 +316,11 @@ def _held_material(state: Any, held: dict[tuple[str, str], tuple[float, ...]]) -
     return material
 
 
-def _execute_modelled(stream: CallStream, redraw: Callable[[str, int, bool], list[int] | None] | None,
-                      held: dict[int, dict], *, max_lights: int = 8, max_modelview_depth: int = 32,
-                      max_projection_depth: int = 2) -> Execution:
-    """``oracle.glstate.execute`` with a machine that draws, where ``redraw`` gives rows, those received vertices
-    instead of all of them (a ``draws`` model of ``oracle.stream_deviations``), and lights an array draw with an
-    entry in ``held`` with that material (a ``materials`` model)."""
-    from oracle.calls import stream_problems
-    from oracle.glstate import GLState, Machine
+def _modelled_machine(redraw: Callable[[str, int, bool], list[int] | None] | None, held: dict[int, dict]) -> type:
+    """A state machine that draws, where ``redraw`` gives rows, those received vertices instead of all of them (a
+    ``draws`` model of ``oracle.stream_deviations``), and lights an array draw with an entry in ``held`` with that
+    material (a ``materials`` model)."""
+    from oracle.glstate import Machine
 
     class Redrawing(Machine):
         def _emit(self, ordinal: int, path: tuple[int, ...], primitive: str, positions: np.ndarray,
@@ -340,14 +337,7 @@ def _execute_modelled(stream: CallStream, redraw: Callable[[str, int, bool], lis
             super()._emit(ordinal, path, primitive, positions, normals, colors, materials, epochs, elements, extra,
                           provenance)
 
-    problems = stream_problems(stream)
-    if problems:
-        raise ValueError(f"call stream {stream.name or '(unnamed)'}: {problems[0]}")
-    depths = {"modelview": max_modelview_depth, "projection": max_projection_depth, "texture": 2}
-    machine = Redrawing(GLState(max_lights=max_lights, max_depths=depths, viewport=(0, 0, 64, 64)))
-    machine.run(stream)
-    return Execution(sorted(machine.draws, key=lambda d: d.ordinal), machine.queries, machine.errors,
-                     machine.unmodelled, machine.state)
+    return Redrawing
 
 
 def _judge_stream(stream: CallStream, execution: Execution, result: Any, second_look: DrawJudge | None,

@@ -177,16 +177,18 @@ class Machine(TransformCalls, LightingCalls, EnableCalls, DrawingCalls, QueryCal
 
 
 def execute(stream: CallStream, *, max_lights: int = 8, max_modelview_depth: int = 32, max_projection_depth: int = 2,
-            viewport: tuple[int, int, int, int] = (0, 0, 64, 64), max_texture_depth: int = 2) -> Execution:
+            viewport: tuple[int, int, int, int] = (0, 0, 64, 64), max_texture_depth: int = 2,
+            machine_class: type[Machine] = Machine) -> Execution:
     """Run ``stream`` from GL's initial state (``viewport``: the drawable's, which GL starts with; the limits:
-    the implementation's, the spec's minimums by default). Raises ValueError if a modelled call's arguments
-    do not parse (``oracle.calls.stream_problems``)."""
+    the implementation's, the spec's minimums by default). ``machine_class``: a Machine subclass that runs it
+    instead (a known deviation's model of what an implementation draws). Raises ValueError if a modelled call's
+    arguments do not parse (``oracle.calls.stream_problems``)."""
     problems = stream_problems(stream)
     if problems:
         raise ValueError(f"call stream {stream.name or '(unnamed)'}: {problems[0]}")
     depths = {"modelview": max_modelview_depth, "projection": max_projection_depth, "texture": max_texture_depth}
     state = GLState(max_lights=max_lights, max_depths=depths, viewport=tuple(int(v) for v in viewport))
-    machine = Machine(state)
+    machine = machine_class(state)
     machine.run(stream)
     draws: Sequence[Draw] = sorted(machine.draws, key=lambda d: d.ordinal)
     return Execution(list(draws), machine.queries, machine.errors, machine.unmodelled, state)
