@@ -177,8 +177,14 @@ class WorkerBackend:
         self.close()
 
     def __del__(self) -> None:
-        with contextlib.suppress(Exception):
+        # at interpreter exit module globals (contextlib, os) may already be None, and a constructor that failed
+        # early leaves no _proc: neither may raise from here
+        if getattr(self, "_proc", None) is None:
+            return
+        try:  # noqa: SIM105 - contextlib itself may be gone at interpreter exit
             self._kill()
+        except Exception:
+            pass  # nothing is left to report a failure to
 
     # -- requests ---------------------------------------------------------------------------------------
 
