@@ -267,7 +267,8 @@ def _light_face(lg: _LightGeometry, light: Light, normal: Vec, normal_unit: Vec,
     if pow_zero:
         factor, other, edge = _lit_pow_zero(ndoth)
         pow_edge = edge & (gate | near_gate) & np.broadcast_to(np.any(t.value(s_prod) != 0.0, axis=-1), (n,))
-    specular_on = _col(factor) * s_prod
+    with np.errstate(over="ignore"):  # (n.h)^s beyond GL's range overflows here: flagged as beyond just below
+        specular_on = _col(factor) * s_prod
     # the range check is of GL's factor: a model's own values are the implementation's (float32 overflow included)
     beyond = np.broadcast_to(np.abs(t.value(powered)) > GUARANTEED_RANGE, (n,))
     candidates = [t.value(specular_on)]
@@ -372,7 +373,7 @@ def _shade_face(scene: Scene, face: str, colors: MaterialColors, geo: EyeGeometr
                 sec, sec_err = (sp, sp_err) if separate else (np.zeros((n, 3)), np.zeros((n, 3)))
                 for value_, err_, low, high in ((pri, pri_err, low_pri, high_pri), (sec, sec_err, low_sec, high_sec)):
                     centre = sv * value_
-                    spread = np.where(near_edge, np.abs(sv) * err_ + se * np.abs(value_), 0.0)
+                    spread = np.where(near_edge, _product_bound(sv, se, err_) + _product_bound(value_, err_, se), 0.0)
                     low.append(centre - spread)
                     high.append(centre + spread)
         lo_pri += np.minimum.reduce(low_pri)
@@ -465,6 +466,18 @@ def _unlit(scene: Scene, dtype: type) -> Shading:
     face = FaceShading(np.clip(color, 0.0, 1.0), sec, color, sec, zeros, zeros, np.clip(color, 0.0, 1.0),
                        np.clip(color, 0.0, 1.0), sec, sec, empty)
     return Shading(face, face, ())
+
+
+
+def _product_bound(x: np.ndarray, x_error: np.ndarray, bound: np.ndarray) -> np.ndarray:
+    """|x| * bound, the share of a product's error bound that the other factor's ``bound`` contributes. An x of
+    exactly 0 without error (a spot factor outside the cone, a colour term of 0) contributes exactly 0, even
+    against an unbounded (inf) other factor; an x of 0 that carries an error of its own, against inf, is
+    unbounded (inf, as oracle.tracked reads 0 * inf). numpy's 0 * inf alone is NaN, which would lose the
+    vertex's envelope."""
+    with np.errstate(invalid="ignore"):
+        product = np.abs(x) * bound
+    return np.where((x == 0.0) & (x_error == 0.0), 0.0, np.fmin(product, np.inf))
 
 
 def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,

@@ -92,7 +92,10 @@ class ReferenceFace:
         def conv(a: np.ndarray) -> np.ndarray:
             if a.dtype != object:
                 return a
-            return np.vectorize(_to_float, otypes=[np.float64])(a) if a.size else np.zeros(a.shape)
+            if not a.size:
+                return np.zeros(a.shape)
+            with np.errstate(invalid="ignore"):  # an undefined colour (mpf NaN) becomes NaN, as documented
+                return np.vectorize(_to_float, otypes=[np.float64])(a)
 
         return ReferenceFace(*(conv(a) for a in (self.primary, self.secondary, self.primary_unclamped,
                                                   self.secondary_unclamped)))
