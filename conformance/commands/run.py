@@ -103,6 +103,10 @@ def _workers_problem(workers: str | None) -> str:
     return ""
 
 
+NO_AUTOLOAD = "PYTEST_DISABLE_PLUGIN_AUTOLOAD"
+PLUGINS = ("_hypothesis_pytestplugin", "xdist.plugin", "conformance.plugin", "conformance.run_output")
+"""The pytest plugins of a run: every other installed plugin stays out (pytest-randomly would reorder the tests,
+pytest-benchmark warns under xdist); ``--pytest-args "-p NAME"`` adds one."""
 MAX_DEFAULT_WORKERS = 4
 """Beyond this many xdist workers the ci profile's 60 tests gain little: each worker starts its own GL worker."""
 MIN_FEATURES_FOR_WORKERS = 9
@@ -139,7 +143,7 @@ def run_command(args: argparse.Namespace) -> int:
 
     import pytest
 
-    from conformance.commands import run_watch, signals
+    from conformance.commands import process_tree, run_watch, signals
     from conformance.commands.report_dir import ReportDirError, check_writable_file, claim
 
     features = [f.strip() for f in args.features.split(",") if f.strip()]
@@ -173,6 +177,12 @@ def run_command(args: argparse.Namespace) -> int:
     (report_dir / "run.json").write_text(json.dumps(meta, indent=1))
     pytest_args = ["--pyargs", "conformance.suite", "--backend", args.backend, "--hypothesis-profile", args.profile,
                    "--litmus-report", str(report_dir), "-p", "no:cacheprovider", "-q", "-rN",
+                   # only the plugins a run needs (PLUGINS), whatever else is installed; a line per test group and
+                   # warnings in one line (run_output.py), no per-test dots, no xdist start-up lines
+                   *(arg for plugin in PLUGINS for arg in ("-p", plugin)), "--disable-warnings", "--no-header",
+                   "-o", "console_output_style=classic",
+                   # pytest cannot rewrite the asserts of conformance and oracle, imported before it starts: harmless
+                   "-W", "ignore::pytest.PytestAssertRewriteWarning",
                    # test ids relative to the installed packages: conformance/suite/test_x.py::test_y wherever litmus
                    # runs from, never the install path (JUnit classnames, the report's headings)
                    "--rootdir", str(PACKAGES_ROOT)]
@@ -193,11 +203,21 @@ def run_command(args: argparse.Namespace) -> int:
     pytest_args += shlex.split(args.pytest_args)
     pytest_args.append("--litmus-no-final-report")  # written below, with the wall time
     watcher = run_watch.start(report_dir, lock)
+    # a signal ends the xdist workers at once (process_tree.py says why), before it ends pytest here
+    forget_workers = signals.on_signal(process_tree.kill_xdist_workers) if workers and workers != "0" else None
     started = time.time()
     code: Any = None
+    autoload = os.environ.get(NO_AUTOLOAD)
+    os.environ[NO_AUTOLOAD] = "1"  # for this process and the xdist workers it starts
     try:
         code = pytest.main(pytest_args)
     finally:
+        if autoload is None:
+            os.environ.pop(NO_AUTOLOAD, None)
+        else:
+            os.environ[NO_AUTOLOAD] = autoload
+        if forget_workers is not None:
+            forget_workers()
         # whatever ended pytest (the end, a signal, pytest's own failure), the report is written and says which
         signum = signals.first_signal()
         state = "interrupted" if signum is not None else "finished" if code is not None else "failed"
