@@ -30,6 +30,7 @@ from oracle.geometry import eye_light, window_coordinates
 from oracle.lighting import shade
 from oracle.matrices import matrix
 from oracle.scene import ColorMaterial, Light, LightModel, Material, Materials, Scene, Vertices
+from tests.load_limits import fresh_worker_limit
 
 TOL = 1e-3
 GL_BACKENDS = ["osmesa-llvmpipe", "osmesa-softpipe", "egl-llvmpipe"]
@@ -153,7 +154,8 @@ def test_softpipe_feedback() -> None:
     way the verdict is a status, and whatever comes back "ok" must match the oracle."""
     lit = _points(scenes()["spot_specular"])
     unlit = replace(lit, lighting=False)
-    with open_backend("osmesa-softpipe", timeout_s=4) as softpipe:
+    with open_backend("osmesa-softpipe", timeout_s=fresh_worker_limit("osmesa-softpipe", "feedback", [unlit])) \
+            as softpipe:
         results = softpipe.feedback([unlit, lit])
     assert results[0].status == "ok", results[0].detail
     for scene, r in zip((unlit, lit), results, strict=True):

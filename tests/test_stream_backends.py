@@ -24,6 +24,7 @@ from conformance.backends.stream_feedback import (
 from conformance.backends.wire import decode_result, decode_stream, encode_result, encode_stream
 from conformance.vocabulary import STREAM_PROBE
 from oracle.calls import Call, CallStream, call
+from tests.load_limits import fresh_worker_limit
 
 TRI = ((-0.5, -0.5, 0.0), (0.5, -0.5, 0.0), (0.0, 0.5, 0.0))
 LIT = (call("glEnable", "GL_LIGHTING"), call("glEnable", "GL_LIGHT0"))
@@ -185,7 +186,8 @@ def test_a_crash_inside_a_stream_is_a_verdict_for_that_stream_only() -> None:
     def shiny(value: float) -> CallStream:
         return stream(*LIT, call("glMaterialf", "GL_FRONT", "GL_SHININESS", value), *triangle())
 
-    with open_backend("conformance.backends.faulty:FaultyBackend", timeout_s=5) as backend:
+    faulty = "conformance.backends.faulty:FaultyBackend"
+    with open_backend(faulty, timeout_s=fresh_worker_limit(faulty, "calls", [shiny(1.0)])) as backend:
         results = backend.calls([shiny(1.0), shiny(F.SEGFAULT), shiny(2.0), shiny(F.HANG), shiny(3.0)])
     assert [r.status for r in results] == ["ok", "crash", "ok", "timeout", "ok"]
     assert "SIGSEGV" in results[1].detail and "reproduced alone" in results[1].detail

@@ -17,6 +17,7 @@ from conformance.backends.wire import WireError, decode_result, encode_result, r
 from conformance.backends.worker import WorkerBackend
 from oracle.lighting import shade
 from oracle.scene import Light, Material, Materials, Scene, Vertices
+from tests.load_limits import fresh_worker_limit
 
 FAULTY = "conformance.backends.faulty:FaultyBackend"
 TRI = Vertices([[0, 0, 0, 1], [0.5, 0, 0, 1], [0, 0.5, 0, 1]], [[0, 0, 1], [0, 0.6, 0.8], [0.6, 0, 0.8]])
@@ -31,13 +32,14 @@ def scene(shininess: float = 0.0, primitive: str = "triangles") -> Scene:
 def test_segfault_abort_hang_and_lost_context_each_hit_only_their_scene() -> None:
     batch = [scene(1), scene(F.SEGFAULT), scene(2), scene(F.HANG), scene(F.ABORT), scene(3), scene(F.LOSE_CONTEXT),
              scene(4)]
-    with open_backend(FAULTY, timeout_s=2) as backend:
+    limit = fresh_worker_limit(FAULTY, "point_probe", [scene(1)])
+    with open_backend(FAULTY, timeout_s=limit) as backend:
         results = backend.point_probe(batch)
     statuses = [r.status for r in results]
-    assert statuses == ["ok", "crash", "ok", "timeout", "crash", "ok", "crash", "ok"]
+    assert statuses == ["ok", "crash", "ok", "timeout", "crash", "ok", "crash", "ok"], [r.detail for r in results]
     assert "SIGSEGV" in results[1].detail and "reproduced alone" in results[1].detail
     assert "SIGABRT" in results[4].detail
-    assert "no answer within 2 s" in results[3].detail
+    assert f"no answer within {limit:g} s" in results[3].detail
     assert "context lost" in results[6].detail
     for s, r in zip(batch, results, strict=True):  # the scenes after each failure were really run
         if r.status == "ok":
@@ -57,7 +59,8 @@ def test_softpipe_feedback_crash_or_hang_is_a_verdict_and_the_run_continues() ->
     """The real case: Mesa 22.3.6 softpipe's feedback mode dies (SIGSEGV) or spins on lit scenes."""
     lit = scene(8)
     unlit_points = Scene(lighting=False, primitive="points", vertices=TRI)
-    with open_backend("osmesa-softpipe", timeout_s=4) as softpipe:
+    limit = fresh_worker_limit("osmesa-softpipe", "feedback", [unlit_points])
+    with open_backend("osmesa-softpipe", timeout_s=limit) as softpipe:
         results = softpipe.feedback([lit, unlit_points])
         assert results[0].status in ("crash", "timeout"), (results[0].status, results[0].detail)
         assert results[1].status == "ok", results[1].detail
