@@ -21,9 +21,10 @@ from __future__ import annotations
 import json
 import shutil
 import sys
+import tempfile
 import time
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any, TextIO
@@ -54,12 +55,13 @@ from conformance.trace.draws import (
     summary,
     unmodelled_counts,
 )
+from conformance.trace.dump import TraceTooLarge
 from conformance.trace.dump_lines import DumpFormatError
 from conformance.trace.inputs import TraceInput, TraceInputError, check_inputs, prepare
-from conformance.trace.programs import TraceToolError
+from conformance.trace.programs import TIMEOUT_S, TraceToolError
 from conformance.vocabulary import VERTEX_PROBES, Status
 from oracle.calls import stream_problems
-from oracle.glstate import Draw
+from oracle.glstate import Draw, Execution, StreamLimitError, check_limits
 from oracle.scene import Scene
 
 FEATURE = "traces"
@@ -197,22 +199,10 @@ class TraceRun:
             print(f"litmus trace: {item.name}: no frame images: {first}", file=self.err)
             return {}, f"no snapshot: {first}"
 
-    def check(self, item: TraceInput) -> Status:
-        """Judge one trace and record it; the worst verdict of its cases (PASS for none)."""
-        stream = dump.whole(item.trace)
-        if not stream.calls:
-            raise TraceInputError("apitrace reads no call in it (an empty or truncated trace)")
-        found = dump.frames_of(stream)
-        whole_frame = not found
-        if whole_frame:  # no glXSwapBuffers: the whole trace as one frame, with no image
-            found = [dump.TraceFrame(0, stream, tuple(stream.meta["call_numbers"]), 0)]
-        problems = stream_problems(found[-1].calls)
-        if problems:  # the state machine runs only streams whose modelled calls all parse
-            more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
-            raise TraceInputError(f"a call litmus models has arguments it cannot read: {problems[0]}{more}")
-        per_frame, execution = frame_draws(found)
-        images, why_none = ({}, "the trace has no frame end (glXSwapBuffers)") if whole_frame else \
-            self.snapshots(item)
+    def check(self, loaded: LoadedTrace) -> Status:
+        """Judge one trace (read by ``load``) and record it; the worst verdict of its cases (PASS for none)."""
+        item, per_frame, execution = loaded.item, loaded.per_frame, loaded.execution
+        images, why_none = ({}, NO_FRAME_END) if loaded.whole_frame else self.snapshots(item)
         self.session.recorder.write(self.trace_record(item, per_frame, execution, images, why_none))
         worst = Status.PASS
         for fd in per_frame:
@@ -252,23 +242,126 @@ class TraceRun:
                 "backend": self.session.backend_name}
 
 
+@dataclass
+class LoadedTrace:
+    """A trace read and run through the state machine, before anything is judged: its frames' draws, the
+    execution, and whether it had no frame end (then its calls are one frame with no image)."""
+
+    item: TraceInput
+    per_frame: list[FrameDraws]
+    execution: Execution | None
+    whole_frame: bool
+
+
+def load(item: TraceInput) -> LoadedTrace:
+    """Read a trace's calls (apitrace dump and pickle) and run them through the state machine. TraceInputError
+    (or the DumpFormatError, TraceTooLarge of reading it) for a trace that cannot be judged: one apitrace reads
+    no call in, one beyond the state machine's limits, one whose modelled calls do not all parse, and one that
+    gives litmus nothing to judge (no draw, or no draw whose colours it can predict: never a pass)."""
+    stream = dump.whole(item.trace)
+    if not stream.calls:
+        raise TraceInputError("apitrace reads no call in it (an empty or truncated trace)")
+    try:
+        check_limits(stream)
+    except StreamLimitError as exc:
+        raise TraceInputError(f"too large: {exc}") from None
+    found = dump.frames_of(stream)
+    whole_frame = not found
+    if whole_frame:  # no glXSwapBuffers: the whole trace as one frame, with no image
+        found = [dump.TraceFrame(0, stream, tuple(stream.meta["call_numbers"]), 0)]
+    problems = stream_problems(found[-1].calls)
+    if problems:  # the state machine runs only streams whose modelled calls all parse
+        more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
+        raise TraceInputError(f"a call litmus models has arguments it cannot read: {problems[0]}{more}")
+    per_frame, execution = frame_draws(found)
+    nothing = nothing_to_judge(per_frame, len(stream.calls), whole_frame)
+    if nothing:
+        raise TraceInputError(nothing)
+    return LoadedTrace(item, per_frame, execution, whole_frame)
+
+
+def nothing_to_judge(per_frame: Sequence[FrameDraws], calls: int, whole_frame: bool) -> str:
+    """Why a trace gives litmus nothing to judge ("" when a draw of it can be judged): no draw at all, or every
+    draw unjudged (a frame's pixels are judged only over draws whose colours are predicted, so then none is)."""
+    draws = [(fd, d) for fd in per_frame for d in fd.draws]
+    no_swap = " and no frame end (glXSwapBuffers)" if whole_frame else ""
+    if not draws:
+        return (f"nothing to judge: its {calls} calls make no draw (glBegin/glEnd, glDrawArrays, glDrawElements)"
+                f"{no_swap}; a trace with no judged draw is never a pass")
+    if any(not not_judged(d) for _, d in draws):
+        return ""
+    fd, first = draws[0]
+    why = renumbered(not_judged(first), fd.frame)
+    return (f"nothing to judge: none of its {len(draws)} draw(s) can be judged{no_swap} (the first, at call "
+            f"{fd.frame.call_numbers[first.call]}: {why[:160]}); a trace with no judged draw is never a pass")
+
+
+NO_FRAME_END = "the trace has no frame end (glXSwapBuffers)"
+MESSAGE_CHARS = 400  # the most of an error's first line said; a tool's output below it: TAIL_LINES of TAIL_CHARS
+TAIL_LINES, TAIL_CHARS = 25, 200
+
+
+def error_lines(path: Path, exc: BaseException) -> str:
+    """``litmus trace: PATH: what``, one line cut to MESSAGE_CHARS; what a tool wrote (a compiler's errors)
+    follows it indented, at most TAIL_LINES lines of TAIL_CHARS."""
+    lines = str(exc).splitlines() or [type(exc).__name__]
+    first = f"litmus trace: {path}: {lines[0]}"
+    first = first if len(first) <= MESSAGE_CHARS else first[:MESSAGE_CHARS] + "..."
+    tail = [f"  {ln[:TAIL_CHARS]}" for ln in lines[1:] if ln.strip()][-TAIL_LINES:]
+    return "\n".join([first, *tail])
+
+
 def check_traces(paths: Sequence[Path], backend: str, report_dir: Path, *, judge_frames: bool = True,
                  expectations: Expectations = NO_EXPECTATIONS, command: str = "", out: TextIO | None = None,
-                 err: TextIO | None = None) -> int:
+                 err: TextIO | None = None, trace_timeout: float = TIMEOUT_S) -> int:
     """``litmus trace``: exit 0 when no case is a new failure (known deviations allowed), 1 when one is, 2 for
-    bad input (a missing file, one that is neither a trace nor a C program, a program that does not build,
-    a trace apitrace cannot read), named in one line on ``err``."""
-    from conformance.report import write_report
-    from conformance.versions import package_version
+    bad input, named in one line on ``err``: a missing file, one that is neither a trace nor a C program, a
+    program that does not build, crashes, fails or runs past ``trace_timeout`` seconds, a trace apitrace cannot
+    read, one too large or with nothing to judge (``load``).
 
+    Every input is built, traced and read before the report directory is touched, so bad input leaves an
+    earlier report there as it was: programs are built and traced in a temporary folder and moved to
+    DIR/build/<name>/ only then."""
     out, err = out or sys.stdout, err or sys.stderr
     try:
         inputs = check_inputs(paths)
     except TraceInputError as exc:
         print(f"litmus trace: {exc}", file=err)
         return 2
-    report_dir = Path(report_dir)
-    report_dir.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="litmus-trace-") as tmp:
+        loaded: list[LoadedTrace] = []
+        for name, path, kind in inputs:
+            try:
+                loaded.append(load(prepare(name, path, kind, Path(tmp), trace_timeout=trace_timeout)))
+            except (TraceToolError, TraceInputError, DumpFormatError, TraceTooLarge) as exc:
+                print(error_lines(path, exc), file=err)
+                return 2
+        for item in loaded:
+            if item.whole_frame:
+                print(f"litmus trace: {item.item.source or item.item.trace}: no frame: {NO_FRAME_END}, so its "
+                      "draws are judged as one frame and no pixel is", file=err)
+        report_dir = Path(report_dir)
+        report_dir.mkdir(parents=True, exist_ok=True)
+        for entry in loaded:
+            if entry.item.source is not None:  # the build and its trace, kept in the report
+                entry.item = _moved(entry.item, Path(tmp) / entry.item.name, report_dir / "build" / entry.item.name)
+        return _judge(loaded, paths, backend, report_dir, judge_frames, expectations, command, out, err)
+
+
+def _moved(item: TraceInput, built: Path, dest: Path) -> TraceInput:
+    """Move a program's build folder to ``dest`` (replacing an earlier build of the same name); the input there."""
+    shutil.rmtree(dest, ignore_errors=True)
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    shutil.move(str(built), str(dest))
+    return replace(item, trace=dest.resolve() / item.trace.name)
+
+
+def _judge(loaded: Sequence[LoadedTrace], paths: Sequence[Path], backend: str, report_dir: Path, judge_frames: bool,
+           expectations: Expectations, command: str, out: TextIO, err: TextIO) -> int:
+    """Write the run's record, judge every trace on the backend and write the report; the exit status."""
+    from conformance.report import write_report
+    from conformance.versions import package_version
+
     for old in report_dir.glob("results*.jsonl"):
         old.unlink()
     shutil.rmtree(report_dir / IMAGES, ignore_errors=True)
@@ -280,23 +373,13 @@ def check_traces(paths: Sequence[Path], backend: str, report_dir: Path, *, judge
     session = Session(backend, VERTEX_PROBES, str(report_dir), expectations=expectations)
     run = TraceRun(session, report_dir, judge_frames=judge_frames, err=err)
     started = time.time()
-    bad = ""
     try:
-        for name, path, kind in inputs:
-            try:
-                item = prepare(name, path, kind, report_dir / "build")
-                run.worst = max(run.worst, run.check(item))
-            except (TraceToolError, TraceInputError, DumpFormatError) as exc:  # a build, trace or dump that failed
-                bad = f"litmus trace: {path}: {exc}"
-                break
+        for entry in loaded:
+            run.worst = max(run.worst, run.check(entry))
     finally:
         session.close()
     wall = time.time() - started
     (report_dir / "run.json").write_text(json.dumps({**meta, "wall_s": wall, "finished": time.time()}, indent=1))
     line = write_report(report_dir, wall_s=wall)
-    if bad:
-        print(bad, file=err)
-        return 2
-    print(f"litmus trace: {len(inputs)} trace(s), {line}  report: {report_dir / 'index.html'}", file=out)
+    print(f"litmus trace: {len(loaded)} trace(s), {line}  report: {report_dir / 'index.html'}", file=out)
     return 1 if run.worst >= Status.FAIL else 0
-

@@ -21,6 +21,11 @@ model). This module dispatches the calls and holds what governs them all:
   recorded commands happen when the list executes; glCallList nests up to 64 levels (the minimum of
   GL_MAX_LIST_NESTING, and Mesa's) and beyond that is ignored; a list replaced by glNewList keeps its old
   contents until glEndList.
+
+Input size is bounded (``StreamLimitError``, a ValueError): a stream of more than MAX_STREAM_CALLS calls, or one
+whose display lists would have the machine execute more than MAX_EXECUTED_CALLS calls, is refused before any
+runs. A few calls can make lists that expand to 2^64 (list k calls list k + 1 twice, 64 deep), which GL too
+would spend centuries on; ``executed_calls`` counts what a stream executes without expanding it.
 """
 
 from __future__ import annotations
@@ -28,9 +33,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from oracle.calls import QUERIES, SIGNATURES, Call, CallStream, stream_problems
+from oracle.calls import QUERIES, SIGNATURES, Call, CallStream, enum_value, stream_problems
 from oracle.glstate_arrays import ClientArrays
-from oracle.glstate_drawing import DrawingCalls
+from oracle.glstate_drawing import PRIMITIVE_MODES, DrawingCalls
 from oracle.glstate_enables import EnableCalls
 from oracle.glstate_lighting import LightingCalls
 from oracle.glstate_queries import QueryCalls
@@ -40,9 +45,14 @@ from oracle.glstate_transform import TransformCalls
 from oracle.glstate_types import Draw, Execution, GLError, Query, Segment
 from oracle.glstate_unmodelled import TEXTURE_UNIT_CALLS, classify, compiled
 
-__all__ = ["Draw", "Execution", "GLError", "GLState", "Query", "Segment", "execute", "shade_draw"]
+__all__ = ["Draw", "Execution", "GLError", "GLState", "Query", "Segment", "StreamLimitError", "execute",
+           "executed_calls", "shade_draw"]
 
 MAX_LIST_NESTING = 64
+MAX_STREAM_CALLS = 1_000_000
+"""The most calls a stream may hold (docs/call-streams.md#limits: what 10^6 cost, measured)."""
+MAX_EXECUTED_CALLS = 1_000_000
+"""The most calls running a stream may execute, each display list's entries counted every time it runs."""
 # 2.6.3: the modelled commands allowed between glBegin and glEnd
 INSIDE_BEGIN_END = frozenset({
     "glVertex2f", "glVertex3f", "glVertex4f", "glVertex2fv", "glVertex3fv", "glVertex4fv", "glColor3f", "glColor4f",
@@ -65,8 +75,111 @@ class CompiledDraw:
 Entry = Call | CompiledDraw
 
 
+class StreamLimitError(ValueError):
+    """A stream beyond the state machine's limits (MAX_STREAM_CALLS, MAX_EXECUTED_CALLS): which, and by how much."""
+
+
+class _Over(Exception):
+    """executed_calls' count has passed its limit."""
+
+
+def executed_calls(stream: CallStream, limit: int = MAX_EXECUTED_CALLS) -> int:
+    """How many calls ``Machine.run`` executes for ``stream`` (each one ``execute_entry`` is given): its own calls
+    that are not only compiled into a list, and each entry of a display list every time the list runs, nested
+    to MAX_LIST_NESTING; a number above ``limit`` as soon as the count passes it.
+
+    It follows the machine's rules for what decides which calls run: glNewList / glEndList (5.4: a list 0, a
+    mode other than GL_COMPILE(_AND_EXECUTE), a list already being compiled, and both between glBegin and glEnd,
+    are errors that change nothing), GL_COMPILE recording without executing, and glBegin / glEnd (a list run
+    between them may open or close a primitive). A list's run is counted once per (list, depth, primitive
+    open) until a glEndList changes a list, so the work is at most the count: the stream's length plus
+    ``limit``, never the 2^64 of a list bomb."""
+    lists: dict[int, tuple[tuple[str, int], ...]] = {}
+    memo: dict[tuple[int, int, bool], tuple[int, bool]] = {}
+    total = 0
+
+    def op(c: Call) -> tuple[str, int]:
+        """What of a compiled entry the count needs: a glCallList's list, a glBegin's validity, a glEnd."""
+        if c.name == "glCallList":
+            return "call", int(c.args[0]) & 0xFFFFFFFF
+        if c.name == "glBegin":
+            return "begin", int(enum_value(c.args[0]) in PRIMITIVE_MODES)
+        return ("end" if c.name == "glEnd" else "other"), 0
+
+    def run_list(n: int, depth: int, is_open: bool, base: int) -> tuple[int, bool]:
+        """(calls executed, primitive open after) of glCallList(n) given at ``depth`` (Machine.call_list), with
+        ``base`` calls counted before it (to stop as soon as the whole count passes ``limit``)."""
+        if depth >= MAX_LIST_NESTING or n not in lists:
+            return 0, is_open
+        key = (n, depth, is_open)
+        if key in memo:
+            return memo[key]
+        count = 0
+        for kind, value in lists[n]:
+            count += 1
+            if kind == "call":
+                sub, is_open = run_list(value, depth + 1, is_open, base + count)
+                count += sub
+            elif kind == "begin" and not is_open:
+                is_open = bool(value)
+            elif kind == "end":
+                is_open = False
+            if base + count > limit:
+                raise _Over
+        memo[key] = (count, is_open)
+        return count, is_open
+
+    compiling: tuple[int, bool, list[tuple[str, int]]] | None = None
+    is_open = False
+    try:
+        for c in stream.calls:
+            name = c.name
+            if compiling is not None and compiled(name):  # Machine.dispatch: recorded, and run unless GL_COMPILE
+                compiling[2].append(op(c))
+                if not compiling[1]:
+                    continue
+            total += 1
+            if name not in SIGNATURES or (is_open and name not in INSIDE_BEGIN_END):
+                continue  # unmodelled, or an error between glBegin and glEnd: no list changes, nothing opens
+            if name == "glCallList":
+                count, is_open = run_list(int(c.args[0]) & 0xFFFFFFFF, 0, is_open, total)
+                total += count
+            elif name == "glNewList":
+                n, mode = int(c.args[0]) & 0xFFFFFFFF, enum_value(c.args[1])
+                if n != 0 and mode in (0x1300, 0x1301) and compiling is None:
+                    compiling = (n, mode == 0x1301, [])
+            elif name == "glEndList" and compiling is not None:
+                lists[compiling[0]] = tuple(compiling[2])
+                memo.clear()  # a list changed: runs counted before may differ now
+                compiling = None
+            elif name == "glBegin":
+                is_open = enum_value(c.args[0]) in PRIMITIVE_MODES
+            elif name == "glEnd":
+                is_open = False
+            if total > limit:
+                return total
+    except _Over:
+        return limit + 1
+    return total
+
+
+def check_limits(stream: CallStream) -> None:
+    """StreamLimitError if the stream holds more than MAX_STREAM_CALLS calls or would execute more than
+    MAX_EXECUTED_CALLS (display lists expanded); the message names the limit."""
+    if len(stream.calls) > MAX_STREAM_CALLS:
+        raise StreamLimitError(f"{len(stream.calls)} calls: litmus runs at most {MAX_STREAM_CALLS:,} calls a stream "
+                               "(oracle.glstate.MAX_STREAM_CALLS)")
+    if executed_calls(stream, MAX_EXECUTED_CALLS) > MAX_EXECUTED_CALLS:
+        raise StreamLimitError(f"its display lists would have it execute more than {MAX_EXECUTED_CALLS:,} calls "
+                               "(each list's calls counted every time it runs, nested up to GL_MAX_LIST_NESTING "
+                               f"{MAX_LIST_NESTING}): litmus runs at most that many "
+                               "(oracle.glstate.MAX_EXECUTED_CALLS)")
+
+
 class Machine(TransformCalls, LightingCalls, EnableCalls, DrawingCalls, QueryCalls):
     """Runs calls against a GLState, collecting draws, queries and errors."""
+
+    executed = 0  # calls given to execute_entry so far (executed_calls predicts it)
 
     def run(self, stream: CallStream) -> None:
         for k, c in enumerate(stream.calls):
@@ -92,6 +205,7 @@ class Machine(TransformCalls, LightingCalls, EnableCalls, DrawingCalls, QueryCal
         self.execute_entry(entry, path, depth)
 
     def execute_entry(self, entry: Entry, path: tuple[int, ...], depth: int) -> None:
+        self.executed += 1
         call = entry.call if isinstance(entry, CompiledDraw) else entry
         name = call.name
         if name not in SIGNATURES:
@@ -182,10 +296,12 @@ def execute(stream: CallStream, *, max_lights: int = 8, max_modelview_depth: int
     """Run ``stream`` from GL's initial state (``viewport``: the drawable's, which GL starts with; the limits:
     the implementation's, the spec's minimums by default). ``machine_class``: a Machine subclass that runs it
     instead (a known deviation's model of what an implementation draws). Raises ValueError if a modelled call's
-    arguments do not parse (``oracle.calls.stream_problems``)."""
+    arguments do not parse (``oracle.calls.stream_problems``), StreamLimitError (a ValueError) if the stream is
+    beyond the limits (check_limits)."""
     problems = stream_problems(stream)
     if problems:
         raise ValueError(f"call stream {stream.name or '(unnamed)'}: {problems[0]}")
+    check_limits(stream)
     depths = {"modelview": max_modelview_depth, "projection": max_projection_depth, "texture": max_texture_depth}
     state = GLState(max_lights=max_lights, max_depths=depths, viewport=tuple(int(v) for v in viewport))
     machine = machine_class(state)

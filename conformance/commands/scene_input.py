@@ -141,8 +141,19 @@ def load_input_file(path: str, *, gl_ranges: bool = True) -> Scene | CallStream:
     if "meta" in data and not isinstance(data["meta"], dict):  # oracle/calls.py would fail on dict() of it
         raise InputError(path, "invalid call stream", [f"meta = {quote(data['meta'], QUOTE_CHARS)}: must be a JSON "
                                                        "object (free-form, kept)"])
+    from oracle.glstate import MAX_STREAM_CALLS, StreamLimitError, check_limits  # streams only: scenes need none
+
+    calls = data.get("calls")
+    if isinstance(calls, list) and len(calls) > MAX_STREAM_CALLS:  # before a Call is made of any of them
+        raise InputError(path, "call stream too large", [f"{len(calls):,} calls: litmus runs at most "
+                                                         f"{MAX_STREAM_CALLS:,} (oracle.glstate.MAX_STREAM_CALLS)"])
     try:
-        return stream_from_json(data)
+        stream = stream_from_json(data)
+        del data
+        check_limits(stream)  # display lists that would expand past what the machine runs
+        return stream
+    except StreamLimitError as exc:
+        raise InputError(path, "call stream too large", [str(exc)]) from None
     except StreamFormatError as exc:
         raise InputError(path, "invalid call stream", [_short(str(exc), 4 * QUOTE_CHARS)]) from None
     except RecursionError:

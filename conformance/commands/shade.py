@@ -50,6 +50,10 @@ def shade_command(args: argparse.Namespace) -> int:
     return 0
 
 
+_COLOURS = (("front_primary", "front", "primary"), ("front_secondary", "front", "secondary"),
+            ("back_primary", "back", "primary"), ("back_secondary", "back", "secondary"))
+
+
 def _stream_output(stream: Any, args: argparse.Namespace) -> dict[str, Any]:
     """Every draw's colours (the state machine's scene of it, lit per segment), every query's value and every
     GL error the spec requires."""
@@ -64,10 +68,10 @@ def _stream_output(stream: Any, args: argparse.Namespace) -> dict[str, Any]:
                                  "vertices": len(d.scene.vertices)}
         if d.vertex_not_judged:
             entry["not_judged"] = d.vertex_not_judged
-        if len(d.scene.vertices):
+        if len(d.scene.vertices):  # arrays, not lists: write_json streams them (a list is ~5x the memory)
             s = shade_draw(d, specular=args.specular, dtype=np.float32 if args.float32 else np.float64)
-            entry.update(front_primary=s.front.primary.tolist(), front_secondary=s.front.secondary.tolist(),
-                         back_primary=s.back.primary.tolist(), back_secondary=s.back.secondary.tolist())
+            entry.update({k: np.asarray(getattr(getattr(s, face), part), dtype=np.float64)
+                          for k, face, part in _COLOURS})
         draws.append(entry)
     return {"draws": draws,
             "queries": [{"call": q.call, "query": q.name, "args": list(q.args), "value": list(q.value),

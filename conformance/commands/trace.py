@@ -9,7 +9,10 @@ import time
 from pathlib import Path
 from typing import Any
 
+from conformance.trace.programs import TIMEOUT_S
 from conformance.vocabulary import DEFAULT_BACKEND
+
+MAX_TRACE_TIMEOUT_S = 86400.0  # a day: beyond it a number is a typo
 
 
 def add_subcommand(sub: Any) -> None:
@@ -24,6 +27,9 @@ def add_subcommand(sub: Any) -> None:
                    help="report directory (default reports/<date>-trace-<backend>)")
     p.add_argument("--no-frames", action="store_true",
                    help="judge the draws only, not the frames' pixels (no replay with glretrace)")
+    p.add_argument("--trace-timeout", type=float, default=TIMEOUT_S, metavar="S",
+                   help=f"seconds a .c program may run while it is traced before it is taken to hang and stopped, with "
+                   f"its X server (default {TIMEOUT_S:g})")
     group = p.add_mutually_exclusive_group()
     group.add_argument("--expectations", default=None, metavar="FILE",
                        help="known deviations to recognise (default: the built-in file for the backend's name)")
@@ -37,6 +43,8 @@ def trace_command(args: argparse.Namespace) -> int:
     from conformance.trace_check import check_traces
 
     expectations, problem = expectations_of_args(args)
+    if not problem and not 0 < args.trace_timeout <= MAX_TRACE_TIMEOUT_S:  # also refuses nan
+        problem = f"--trace-timeout {args.trace_timeout:g}: must be more than 0 and at most {MAX_TRACE_TIMEOUT_S:g} s"
     if problem:
         print(f"litmus trace: {problem}", file=sys.stderr)
         return 2
@@ -44,4 +52,5 @@ def trace_command(args: argparse.Namespace) -> int:
     report = Path(args.report or Path("reports") / f"{time.strftime('%Y%m%d-%H%M%S')}-trace-{safe}")
     command = ["litmus", "trace", *sys.argv[2:]] if sys.argv[1:2] == ["trace"] else ["litmus", "trace", *args.inputs]
     return check_traces([Path(p) for p in args.inputs], args.backend, report, judge_frames=not args.no_frames,
-                        expectations=expectations, command=" ".join(shlex.quote(c) for c in command))
+                        expectations=expectations, command=" ".join(shlex.quote(c) for c in command),
+                        trace_timeout=args.trace_timeout)

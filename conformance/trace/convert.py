@@ -98,14 +98,15 @@ def _client_array(line: DumpLine, blobs: Path | None) -> Arg | None:
     else:
         code, components, stride = _type_code(line.args[1]), line.args[0], line.args[2]
     data = _blob_bytes(line.args[-1], blobs)
-    if data is None or code is None or not isinstance(components, int) or not isinstance(stride, int):
+    if data is None or code is None or not isinstance(components, int) or not isinstance(stride, int) or \
+            not 1 <= components <= 4 or stride < 0:  # what GL itself rejects (a corrupted trace's numbers)
         return None
     return _rows(data, code, components, stride)
 
 
 def _indices(line: DumpLine, blobs: Path | None) -> Arg | None:
     code, count, data = _type_code(line.args[2]), line.args[1], _blob_bytes(line.args[3], blobs)
-    if data is None or code not in ("B", "H", "I") or not isinstance(count, int):
+    if data is None or code not in ("B", "H", "I") or not isinstance(count, int) or count < 0:
         return None
     return struct.unpack_from(f"<{count}{code}", data) if len(data) >= count * struct.calcsize(code) else None
 

@@ -6,20 +6,29 @@ from the blobs ``--blobs`` writes. A frame ends at glXSwapBuffers, which is kept
 
 from __future__ import annotations
 
+import re
+import struct
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from oracle.calls import Call, CallStream
+from oracle.glstate import MAX_STREAM_CALLS
 
 from .convert import plain, to_call
-from .dump_lines import DumpLine, parse_dump
+from .dump_lines import DumpFormatError, DumpLine, parse_dump
 from .exact import exact_arguments
-from .programs import TIMEOUT_S, require, run_tool
+from .programs import TIMEOUT_S, TOOL_MEMORY, TraceToolError, require, run_tool, unreadable
 
 DUMP = ("apitrace", "dump", "--color=never", "--arg-names=no", "--multiline=no", "--blobs")
 FRAME_ENDS = frozenset({"glXSwapBuffers", "eglSwapBuffers", "wglSwapBuffers", "CGLFlushDrawable"})
 _WINDOW_SYSTEM = ("glX", "egl", "wgl", "CGL")  # their returns are handles and configurations
+_CALL_LINE = re.compile(r"^\d", re.MULTILINE)
+
+
+class TraceTooLarge(ValueError):
+    """A trace of more calls than litmus runs: how many, and the limit."""
 
 
 @dataclass(frozen=True)
@@ -48,16 +57,44 @@ class TraceFrame:
 def dump_text(path: Path, blobs: Path) -> str:
     """``apitrace dump`` of a trace, writing its blobs into the folder ``blobs``."""
     require("apitrace")
-    return run_tool([*DUMP, str(Path(path).resolve())], f"dumping {Path(path).name}", cwd=blobs,
-                    timeout=TIMEOUT_S).stdout
+    try:
+        return run_tool([*DUMP, str(Path(path).resolve())], f"dumping {Path(path).name}", cwd=blobs,
+                        timeout=TIMEOUT_S, memory=TOOL_MEMORY).stdout
+    except TraceToolError as exc:
+        raise unreadable(exc, "apitrace dump") from None
 
 
 def read_lines(path: Path, exact: bool = True) -> tuple[list[DumpLine], list[Call]]:
-    """Every call of a trace, as the dump says it and as a Call (``exact``: see the module docstring)."""
+    """Every call of a trace, as the dump says it and as a Call (``exact``: see the module docstring).
+
+    A trace of more than MAX_STREAM_CALLS calls (oracle.glstate) is a TraceTooLarge, said once the dump's lines
+    are counted and before any is parsed. apitrace pickle runs first: of the two, it is the one that says what
+    is wrong with a trace apitrace cannot read."""
     numbers = exact_arguments(path) if exact else {}
     with tempfile.TemporaryDirectory(prefix="litmus-blobs-") as tmp:
-        lines = parse_dump(dump_text(path, Path(tmp)))
-        return lines, [to_call(line, Path(tmp), numbers.get(line.number)) for line in lines]
+        text = dump_text(path, Path(tmp))
+        # one call a line (apitrace's number first), besides a few comment lines
+        if text.count("\n") > MAX_STREAM_CALLS and (calls := len(_CALL_LINE.findall(text))) > MAX_STREAM_CALLS:
+            raise TraceTooLarge(f"{calls:,} calls: litmus runs at most {MAX_STREAM_CALLS:,} calls a trace "
+                                "(oracle.glstate.MAX_STREAM_CALLS)")
+        try:
+            lines = parse_dump(text)
+        except DumpFormatError as exc:
+            raise DumpFormatError(f"apitrace dump wrote what litmus cannot read (a corrupted trace?): {exc}") from None
+        del text
+        return lines, [_call(line, Path(tmp), numbers.get(line.number)) for line in lines]
+
+
+def _call(line: DumpLine, blobs: Path, exact: Any) -> Call:
+    """to_call, with whatever a corrupted trace's arguments make it raise (a negative count, a size no struct
+    format takes) said as a DumpFormatError naming the call."""
+    try:
+        return to_call(line, blobs, exact)
+    except DumpFormatError:
+        raise
+    except (ValueError, TypeError, OverflowError, IndexError, KeyError, struct.error, RecursionError) as exc:
+        raise DumpFormatError(f"call {line.number} {line.name}: litmus cannot read its arguments "
+                              f"({type(exc).__name__}: {str(exc)[:120]})") from None
 
 
 def whole(path: Path, exact: bool = True) -> CallStream:

@@ -100,7 +100,8 @@ class _Reader:
         self.text, self.pos = text, pos
 
     def fail(self, what: str) -> DumpFormatError:
-        return DumpFormatError(f"{what} at column {self.pos + 1}: {self.text!r}")
+        shown = self.text if len(self.text) <= 200 else f"{self.text[:200]}... ({len(self.text)} characters)"
+        return DumpFormatError(f"{what} at column {self.pos + 1}: {shown!r}")
 
     def take(self, s: str) -> bool:
         if self.text.startswith(s, self.pos):
@@ -217,10 +218,14 @@ def parse_line(line: str) -> DumpLine | None:
     if m is None:
         if not line.strip() or line.lstrip().startswith("//"):
             return None
-        raise DumpFormatError(f"not a call: {line!r}")
+        more = f"... ({len(line)} characters)" if len(line) > 200 else ""
+        raise DumpFormatError(f"not a call: {line[:200]!r}{more}")
     reader = _Reader(line, m.end())
-    args = tuple(v for _, v in reader.values(")"))
-    ret = reader.value() if reader.take(" = ") else None
+    try:
+        args = tuple(v for _, v in reader.values(")"))
+        ret = reader.value() if reader.take(" = ") else None
+    except RecursionError:  # a corrupted trace's values nested thousands deep
+        raise DumpFormatError(f"call {m.group(1)} {m.group(2)}: its arguments nest too deeply to read") from None
     fake = False
     if reader.take(" //"):
         flags = line[reader.pos:].split()

@@ -19,7 +19,7 @@ from typing import Any
 from oracle.calls import SIGNATURES
 
 from .dump_lines import DumpFormatError, DumpLine, Pointer, Value
-from .programs import TIMEOUT_S, require, run_tool
+from .programs import TIMEOUT_S, TOOL_MEMORY, TraceToolError, require, run_tool, unreadable
 
 PICKLE = ("apitrace", "pickle", "--symbolic")
 
@@ -45,7 +45,13 @@ def parse_pickle(data: bytes) -> dict[int, tuple[Any, ...]]:
     out: dict[int, tuple[Any, ...]] = {}
     stream = io.BytesIO(data)
     while stream.tell() < len(data):
-        record = _Unpickler(stream).load()
+        try:
+            record = _Unpickler(stream).load()
+        except DumpFormatError:
+            raise
+        except Exception as exc:  # a corrupted trace's output may break the reader anywhere: say so, never raise it
+            raise DumpFormatError(f"apitrace pickle: unreadable output at byte {stream.tell()} "
+                                  f"({type(exc).__name__}: {str(exc)[:120]})") from None
         try:
             number, name, args, _ret, _flags = record
             if _float_slots(name):
@@ -58,8 +64,12 @@ def parse_pickle(data: bytes) -> dict[int, tuple[Any, ...]]:
 def exact_arguments(path: Path) -> dict[int, tuple[Any, ...]]:
     """The exact arguments of a trace's modelled calls with float arguments, by apitrace's call number."""
     require("apitrace")
-    return parse_pickle(run_tool([*PICKLE, str(Path(path).resolve())], f"pickling {Path(path).name}",
-                                 timeout=TIMEOUT_S, text=False).stdout)
+    try:
+        data = run_tool([*PICKLE, str(Path(path).resolve())], f"pickling {Path(path).name}", timeout=TIMEOUT_S,
+                        text=False, memory=TOOL_MEMORY).stdout
+    except TraceToolError as exc:
+        raise unreadable(exc, "apitrace pickle") from None
+    return parse_pickle(data)
 
 
 def _prints_as(exact: Any, text: Value) -> bool:

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from .programs import build, trace
+from .programs import TIMEOUT_S, build, trace
 
 TRACE_MAGIC = (b"at", b"\x1f\x8b")  # snappy (what apitrace writes), gzip
 PROGRAM_SUFFIXES = (".c",)
@@ -39,14 +39,21 @@ def is_trace(path: Path) -> bool:
 
 
 def kind_of(path: Path) -> str:
-    """"program" or "trace"; TraceInputError naming the file if it is neither (or missing)."""
+    """"program" or "trace"; TraceInputError naming the file if it is neither (or missing, a directory,
+    unreadable)."""
     path = Path(path)
+    if path.is_dir():
+        raise TraceInputError(f"{path}: is a directory: an apitrace trace or a C program (.c) was expected")
     if not path.is_file():
         raise TraceInputError(f"{path}: no such file")
-    if path.suffix in PROGRAM_SUFFIXES:
-        return "program"
-    if is_trace(path):
-        return "trace"
+    try:
+        if path.suffix in PROGRAM_SUFFIXES:
+            with path.open("rb"):
+                return "program"
+        if is_trace(path):
+            return "trace"
+    except OSError as exc:
+        raise TraceInputError(f"{path}: cannot be read: {exc.strerror or exc}") from None
     raise TraceInputError(f"{path}: not an apitrace trace (no trace header) nor a C program (.c)")
 
 
@@ -69,9 +76,10 @@ def check_inputs(paths: Sequence[Path]) -> list[tuple[str, Path, str]]:
     return list(zip(report_names(paths), (Path(p) for p in paths), kinds, strict=True))
 
 
-def prepare(name: str, path: Path, kind: str, build_dir: Path) -> TraceInput:
-    """The input as a trace: a program is compiled and traced (under Xvfb, on llvmpipe) into ``build_dir``."""
+def prepare(name: str, path: Path, kind: str, build_dir: Path, *, trace_timeout: float = TIMEOUT_S) -> TraceInput:
+    """The input as a trace: a program is compiled and traced (under Xvfb, on llvmpipe) into ``build_dir``/name,
+    given ``trace_timeout`` seconds to end (programs.trace)."""
     if kind == "trace":
         return TraceInput(name, Path(path))
     exe = build(Path(path), build_dir / name)
-    return TraceInput(name, trace(exe, build_dir / name), Path(path))
+    return TraceInput(name, trace(exe, build_dir / name, timeout=trace_timeout), Path(path))

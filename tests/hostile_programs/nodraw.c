@@ -1,0 +1,17 @@
+/* nodraw: two frames that are cleared and shown, with no draw in either: nothing to judge, which litmus trace
+ * must refuse (exit 2) rather than pass. */
+#include <GL/freeglut.h>
+
+int main(int argc, char **argv)
+{
+    glutInit(&argc, argv);
+    glutInitDisplayMode(GLUT_DOUBLE | GLUT_RGB);
+    glutInitWindowSize(64, 64);
+    glutCreateWindow("nodraw");
+    glEnable(GL_LIGHTING);
+    for (int frame = 0; frame < 2; ++frame) {
+        glClear(GL_COLOR_BUFFER_BIT);
+        glutSwapBuffers();
+    }
+    return 0;
+}
