@@ -1,9 +1,12 @@
 """The calls probe on a real GL context (worker side): execute a CallStream call by call through PyOpenGL.
 
 ``run_streams(backend, streams, size)`` runs each stream from GL's initial state (GLBackend._begin/_end, the
-texture matrix reset too, the viewport at INITIAL_VIEWPORT) and cleans up after it: an unterminated
-glBegin or glNewList is ended, the matrix and attribute stacks go back to their depth, the display lists the
-stream made are deleted, so the next stream starts clean.
+texture matrix reset too, the viewport at INITIAL_VIEWPORT) and isolates it from the next (``isolate``, after
+every pass, whether the stream ended or an exception cut it short): an unterminated glBegin or glNewList is
+ended, the matrix and attribute stacks go back to their depth, the display lists the stream named are
+deleted, Mesa's buffered vertex attributes are flushed, and then the state is read back and compared with GL's
+initial state; what differs is reset explicitly, and failing that the backend gets a fresh GL context. The
+result's ``detail`` says when either was needed.
 
 Pass 1, feedback (GL_4D_COLOR_TEXTURE): a ``glPassThrough`` before every draw command outside glBegin/glEnd
 (compiled into a display list when one is being compiled), and a texture coordinate naming each vertex
@@ -24,6 +27,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import inspect
 import time
 from collections.abc import Iterator, Sequence
 from typing import Any
@@ -35,7 +39,7 @@ from OpenGL import error as gl_error
 from OpenGL.raw.GL.VERSION import GL_1_0, GL_1_1, GL_1_2, GL_1_3, GL_1_4, GL_1_5, GL_2_0, GL_2_1
 
 from conformance.backends.base import ProbeResult
-from conformance.backends.gl_errors import error_names
+from conformance.backends.gl_errors import error_codes, error_names
 from conformance.backends.stream_feedback import (
     VERTEX_CALLS,
     feedback_floats,
@@ -162,7 +166,7 @@ class StreamExecutor:
         self.queries: list[dict[str, Any]] = []
         self.skipped: list[dict[str, Any]] = []
         self.error_reads: list[int] = []
-        self.lists: set[int] = set()  # display list names the stream made
+        self.lists: set[int] = set()  # display list names the stream may have made (glNewList, glGenLists)
         self.in_begin = False  # between a glBegin and its glEnd (what the stream says, whatever GL accepted)
         self.begin_index = -1
         self.ordinal = 0  # the next vertex's ordinal inside the current glBegin/glEnd
@@ -230,11 +234,6 @@ class StreamExecutor:
             GL_1_1.glPopClientAttrib()
         error_names()
 
-    def delete_lists(self) -> None:
-        for name in sorted(self.lists):
-            GL_1_0.glDeleteLists(name, 1)
-        error_names()
-
     def execute(self, k: int, c: Call) -> None:
         """Execute call k (marked in pass 1), or record why it is not executed."""
         name = c.name
@@ -270,10 +269,11 @@ class StreamExecutor:
             self._query_call(k, c)
         elif name == "glNewList":
             self._call(c, sig)
+            if int(c.args[0]) > 0:  # deleted after the stream whatever GL made of the call
+                self.lists.add(int(c.args[0]))
             if not self.in_begin and self.compiling is None and int(c.args[0]) > 0 and \
                     _enum(c.args[1]) in _COMPILE_MODES:
                 self.compiling = _enum(c.args[1])
-                self.lists.add(int(c.args[0]))
         elif name == "glEndList":
             self._call(c, sig)
             if not self.in_begin:
@@ -419,10 +419,8 @@ class StreamExecutor:
 
 
 def _reset_current() -> None:
-    """GL's initial current colour and normal, set rather than trusted to glPopAttrib: Mesa 22.3 restores
-    GL_CURRENT_BIT for queries, but array draws without a normal / colour array still take the values set
-    before the pop (docs/mesa-findings.md). The query flushes them out of vbo, as a fresh context holds them.
-    Done before a stream and after it, so that neither an earlier input nor the stream leaks into the next."""
+    """GL's initial current colour and normal, set before a stream so that it starts where a fresh context
+    does (the query flushes them out of vbo, as a fresh context holds them)."""
     GL_1_0.glColor4f(1.0, 1.0, 1.0, 1.0)
     GL_1_0.glNormal3f(0.0, 0.0, 1.0)
     GL_1_0.glGetFloatv(GL.GL_CURRENT_COLOR, (GL.GLfloat * 4)())
@@ -439,31 +437,397 @@ def _prepare(backend: Any, viewport: tuple[int, int, int, int]) -> None:
     error_names()
 
 
+# -- isolation between streams ----------------------------------------------------------------------------
+#
+# Every pass runs between litmus's glPushAttrib and glPopAttrib (GLBackend._begin/_end), and that alone does
+# not isolate streams on Mesa 22.3 (tests/test_stream_isolation.py holds each case):
+# - its vbo module buffers glColor, glNormal, glTexCoord and glMaterial and copies them into GL's state only
+#   at its flush points; a value still buffered at glPopAttrib is copied over the restored one afterwards
+#   (docs/mesa-findings.md, finding 7). A glMaterial after the last glVertex of a glBegin/glEnd, with lighting
+#   off, is such a value: glBegin(GL_POINTS) glVertex3f glMaterialfv(GL_FRONT, GL_DIFFUSE, c) glEnd left every
+#   later stream in the context with front diffuse c;
+# - a stream can get past the push: a glPopAttrib compiled into a display list (and executed by
+#   GL_COMPILE_AND_EXECUTE or a glCallList) pops litmus's own entry, so that glPopAttrib restores nothing.
+# So after every pass the context is settled (open glBegin / glNewList ended, render mode, stacks, the
+# stream's lists, vbo drained before the pop and again after it), then everything the oracle's state machine
+# models, and every capability that changes what the probe reads, is read back and compared with GL's
+# initial state (``differences``). What differs is set explicitly (``reset_state``) and read back again; if it
+# still differs, the backend gets a fresh GL context (``fresh_context``).
+
+_IDENTITY = tuple(float(x) for x in np.eye(4).reshape(-1))
+_GLOBAL_STATE = (  # pname, GL 2.1's initial value (tables 6.5 to 6.38), as glGetFloatv returns it
+    ("GL_MATRIX_MODE", (GL.GL_MODELVIEW,)), ("GL_MODELVIEW_STACK_DEPTH", (1,)),
+    ("GL_PROJECTION_STACK_DEPTH", (1,)), ("GL_MODELVIEW_MATRIX", _IDENTITY), ("GL_PROJECTION_MATRIX", _IDENTITY),
+    ("GL_ATTRIB_STACK_DEPTH", (0,)), ("GL_CLIENT_ATTRIB_STACK_DEPTH", (0,)), ("GL_LIST_INDEX", (0,)),
+    ("GL_LIST_BASE", (0,)), ("GL_RENDER_MODE", (GL.GL_RENDER,)), ("GL_SHADE_MODEL", (GL.GL_SMOOTH,)),
+    ("GL_CULL_FACE_MODE", (GL.GL_BACK,)), ("GL_FRONT_FACE", (GL.GL_CCW,)), ("GL_POLYGON_MODE", (GL.GL_FILL,) * 2),
+    ("GL_COLOR_MATERIAL_FACE", (GL.GL_FRONT_AND_BACK,)),
+    ("GL_COLOR_MATERIAL_PARAMETER", (GL.GL_AMBIENT_AND_DIFFUSE,)),
+    ("GL_LIGHT_MODEL_AMBIENT", (0.2, 0.2, 0.2, 1.0)), ("GL_LIGHT_MODEL_LOCAL_VIEWER", (0,)),
+    ("GL_LIGHT_MODEL_TWO_SIDE", (0,)), ("GL_LIGHT_MODEL_COLOR_CONTROL", (GL.GL_SINGLE_COLOR,)),
+    ("GL_ACTIVE_TEXTURE", (GL.GL_TEXTURE0,)), ("GL_CLIENT_ACTIVE_TEXTURE", (GL.GL_TEXTURE0,)),
+    ("GL_CURRENT_PROGRAM", (0,)), ("GL_CURRENT_COLOR", (1.0, 1.0, 1.0, 1.0)),
+    ("GL_CURRENT_SECONDARY_COLOR", (0.0, 0.0, 0.0, 1.0)), ("GL_CURRENT_NORMAL", (0.0, 0.0, 1.0)),
+    ("GL_CURRENT_FOG_COORD", (0.0,)), ("GL_CURRENT_INDEX", (1.0,)), ("GL_EDGE_FLAG", (1,)),
+)
+_UNIT_STATE = (("GL_CURRENT_TEXTURE_COORDS", (0.0, 0.0, 0.0, 1.0)), ("GL_TEXTURE_STACK_DEPTH", (1,)),
+               ("GL_TEXTURE_MATRIX", _IDENTITY))
+"""Per texture unit (glActiveTexture)."""
+MATERIAL_DEFAULTS = (("GL_AMBIENT", (0.2, 0.2, 0.2, 1.0)), ("GL_DIFFUSE", (0.8, 0.8, 0.8, 1.0)),
+                     ("GL_SPECULAR", (0.0, 0.0, 0.0, 1.0)), ("GL_EMISSION", (0.0, 0.0, 0.0, 1.0)),
+                     ("GL_SHININESS", (0.0,)), ("GL_COLOR_INDEXES", (0.0, 1.0, 1.0)))
+"""GL 2.1's initial material, the same for both faces (table 6.11)."""
+_CAPS_OFF = ("GL_LIGHTING", "GL_COLOR_MATERIAL", "GL_NORMALIZE", "GL_RESCALE_NORMAL", "GL_CULL_FACE", "GL_FOG",
+             "GL_COLOR_SUM", "GL_BLEND", "GL_ALPHA_TEST", "GL_DEPTH_TEST", "GL_STENCIL_TEST", "GL_SCISSOR_TEST",
+             "GL_COLOR_LOGIC_OP", "GL_POLYGON_OFFSET_FILL", "GL_POINT_SMOOTH", "GL_LINE_SMOOTH",
+             "GL_POLYGON_SMOOTH", "GL_LINE_STIPPLE", "GL_POLYGON_STIPPLE", "GL_AUTO_NORMAL",
+             "GL_VERTEX_PROGRAM_TWO_SIDE", "GL_VERTEX_PROGRAM_POINT_SIZE",
+             *(f"GL_CLIP_PLANE{i}" for i in range(6)),
+             *(f"GL_MAP{d}_{m}" for d in (1, 2) for m in ("VERTEX_3", "VERTEX_4", "NORMAL", "COLOR_4", "INDEX",
+                                                           "TEXTURE_COORD_1", "TEXTURE_COORD_2",
+                                                           "TEXTURE_COORD_3", "TEXTURE_COORD_4")))
+_CAPS_ON = ("GL_DITHER", "GL_MULTISAMPLE")
+_UNIT_CAPS_OFF = ("GL_TEXTURE_1D", "GL_TEXTURE_2D", "GL_TEXTURE_3D", "GL_TEXTURE_CUBE_MAP", "GL_TEXTURE_GEN_S",
+                  "GL_TEXTURE_GEN_T", "GL_TEXTURE_GEN_R", "GL_TEXTURE_GEN_Q")
+_ADOPTED: dict[int, dict[str, tuple[float, ...]]] = {}
+"""Per backend (by id): initial values a fresh context of this implementation reports differently from the
+tables above (its own reading of the spec), adopted as its initial state after one fresh context showed them."""
+
+
+def light_defaults(i: int) -> tuple[tuple[str, tuple[float, ...]], ...]:
+    """GL 2.1's initial parameters of light i (table 6.12); position and direction in eye coordinates."""
+    bright = (1.0, 1.0, 1.0, 1.0) if i == 0 else (0.0, 0.0, 0.0, 1.0)
+    return (("GL_AMBIENT", (0.0, 0.0, 0.0, 1.0)), ("GL_DIFFUSE", bright), ("GL_SPECULAR", bright),
+            ("GL_POSITION", (0.0, 0.0, 1.0, 0.0)), ("GL_SPOT_DIRECTION", (0.0, 0.0, -1.0)),
+            ("GL_SPOT_EXPONENT", (0.0,)), ("GL_SPOT_CUTOFF", (180.0,)), ("GL_CONSTANT_ATTENUATION", (1.0,)),
+            ("GL_LINEAR_ATTENUATION", (0.0,)), ("GL_QUADRATIC_ATTENUATION", (0.0,)))
+
+
+def _e(name: str) -> int:
+    return int(getattr(GL, name))
+
+
+def _units() -> tuple[int, int]:
+    """(texture coordinate sets, fixed-function texture units) of this context."""
+    return max(1, _integer(GL.GL_MAX_TEXTURE_COORDS)), max(1, _integer(GL.GL_MAX_TEXTURE_UNITS))
+
+
+def _generic_attributes() -> int:
+    return max(0, _integer(GL.GL_MAX_VERTEX_ATTRIBS))
+
+
+_DRAIN = np.zeros(QUERY_FLOATS, dtype=np.float32)
+
+
+def _drain() -> None:
+    """Make Mesa's vbo copy every attribute it buffers into GL's own state: glFlush draws what it holds (a
+    flush of stored vertices copies the attributes and resets them), the empty glBegin/glEnd flushes attributes
+    set without a vertex (vbo_exec_Begin does), and the two queries copy what is still pending: a glMaterial
+    after the last glVertex of a glBegin/glEnd reaches GL's material only at the glGetMaterialfv (seen on
+    llvmpipe: the glFlush and the glBegin/glEnd alone leave it buffered). Harmless on other implementations."""
+    GL_1_0.glFlush()
+    GL_1_0.glBegin(GL.GL_POINTS)
+    GL_1_0.glEnd()
+    GL_1_0.glFlush()
+    GL_1_0.glGetMaterialfv(GL.GL_FRONT, GL.GL_SHININESS, _DRAIN.ctypes.data_as(ctypes.c_void_p))
+    GL_1_0.glGetFloatv(GL.GL_CURRENT_COLOR, _DRAIN.ctypes.data_as(ctypes.c_void_p))
+    error_codes()
+
+
+def settle(ex: StreamExecutor) -> None:
+    """End whatever the stream (or an exception that cut it short) left open, with litmus's entries of the
+    attribute stacks still on: glBegin, glNewList, feedback mode, matrix pushes on every texture unit, the
+    attribute pushes above litmus's, the stream's display lists; then drain vbo, so that its copy of the
+    stream's attributes lands in GL's own before glPopAttrib restores that. Errors raised here are litmus's."""
+    error_codes()
+    GL_1_0.glEnd()  # GL_INVALID_OPERATION (ignored) when no glBegin is open
+    GL_1_0.glEndList()  # the same when no list is being compiled
+    raw_function("glRenderMode")(GL.GL_RENDER)
+    coords, _ = _units()
+    for unit in range(coords):
+        GL_1_3.glActiveTexture(GL.GL_TEXTURE0 + unit)
+        GL_1_0.glMatrixMode(GL.GL_TEXTURE)
+        for _ in range(_integer(GL.GL_TEXTURE_STACK_DEPTH) - 1):
+            GL_1_0.glPopMatrix()
+    GL_1_3.glActiveTexture(GL.GL_TEXTURE0)
+    for mode, depth in ((GL.GL_MODELVIEW, GL.GL_MODELVIEW_STACK_DEPTH),
+                        (GL.GL_PROJECTION, GL.GL_PROJECTION_STACK_DEPTH)):
+        GL_1_0.glMatrixMode(mode)
+        for _ in range(_integer(depth) - 1):
+            GL_1_0.glPopMatrix()
+    for _ in range(_integer(GL.GL_ATTRIB_STACK_DEPTH) - ex._base_depths[0]):
+        GL_1_0.glPopAttrib()
+    for _ in range(_integer(GL.GL_CLIENT_ATTRIB_STACK_DEPTH) - ex._base_depths[1]):
+        GL_1_1.glPopClientAttrib()
+    for name in sorted(ex.lists):
+        GL_1_0.glDeleteLists(name, 1)
+    _drain()
+
+
+_SLOT = 16  # floats per query in the read-back buffer: the longest value (a matrix)
+
+
+class _Readback:
+    """Every query ``differences`` makes, in order, with GL's initial value of each: glGet* into one float32
+    buffer (one slot each), glIsEnabled into a list, then one comparison. Built once per context shape."""
+
+    def __init__(self, max_lights: int) -> None:
+        coords, units = _units()
+        self.ops: list[tuple[Any, ...]] = []  # ("unit" | "client", unit) / ("get", fn, args) / ("cap", cap)
+        self.get_keys: list[str] = []
+        self.cap_keys: list[str] = []
+        expected: list[tuple[float, ...]] = []
+        cap_expected: list[float] = []
+
+        def get(key: str, fn: Any, args: tuple[int, ...], want: tuple[float, ...]) -> None:
+            self.ops.append(("get", fn, args))
+            self.get_keys.append(key)
+            expected.append(want)
+
+        def cap(key: str, value: int, on: bool) -> None:
+            self.ops.append(("cap", value))
+            self.cap_keys.append(key)
+            cap_expected.append(1.0 if on else 0.0)
+
+        glget = GL_1_0.glGetFloatv
+        for pname, want in _GLOBAL_STATE:
+            get(pname, glget, (_e(pname),), want)
+        for unit in range(max(coords, units)):
+            self.ops.append(("unit", GL.GL_TEXTURE0 + unit))
+            if unit < coords:
+                for pname, want in _UNIT_STATE:
+                    get(f"texture unit {unit} {pname}", glget, (_e(pname),), want)
+            if unit < units:
+                for name in _UNIT_CAPS_OFF:
+                    cap(f"texture unit {unit} enabled {name}", _e(name), False)
+        self.ops.append(("unit", GL.GL_TEXTURE0))
+        for unit in range(coords):
+            self.ops.append(("client", GL.GL_TEXTURE0 + unit))
+            cap(f"texture unit {unit} enabled GL_TEXTURE_COORD_ARRAY", GL.GL_TEXTURE_COORD_ARRAY, False)
+        self.ops.append(("client", GL.GL_TEXTURE0))
+        for name in (*_CAPS_OFF, *(f"GL_LIGHT{i}" for i in range(max_lights))):
+            cap(f"enabled {name}", _e(name), False)
+        for name in _CAPS_ON:
+            cap(f"enabled {name}", _e(name), True)
+        for array, _pointer in CLIENT_ARRAYS:
+            cap(f"enabled client array 0x{array:04X}", array, False)
+        attrib = GL_2_0.glGetVertexAttribfv
+        for i in range(_generic_attributes()):
+            get(f"generic attribute {i} array", attrib, (i, GL.GL_VERTEX_ATTRIB_ARRAY_ENABLED), (0.0,))
+            if i > 0:  # attribute 0 is the vertex itself: it has no current value
+                get(f"generic attribute {i}", attrib, (i, GL.GL_CURRENT_VERTEX_ATTRIB), (0.0, 0.0, 0.0, 1.0))
+        for face in ("GL_FRONT", "GL_BACK"):
+            for pname, want in MATERIAL_DEFAULTS:
+                get(f"{face} {pname}", GL_1_0.glGetMaterialfv, (_e(face), _e(pname)), want)
+        for i in range(max_lights):
+            for pname, want in light_defaults(i):
+                get(f"GL_LIGHT{i} {pname}", GL_1_0.glGetLightfv, (GL.GL_LIGHT0 + i, _e(pname)), want)
+        self.buffer = np.zeros((len(expected), _SLOT), dtype=np.float32)
+        self.expected = np.full((len(expected), _SLOT), np.nan, dtype=np.float32)
+        for row, want in enumerate(expected):
+            self.expected[row, :len(want)] = want
+        self.cap_expected = np.asarray(cap_expected)
+        base = self.buffer.ctypes.data
+        self.pointers = [ctypes.c_void_p(base + 4 * _SLOT * row) for row in range(len(expected))]
+
+    def read(self, adopted: dict[str, tuple[float, ...]]) -> dict[str, tuple[float, ...]]:
+        """What differs from the expected values (or from ``adopted``, where it names a key)."""
+        self.buffer[:] = 0.0
+        caps: list[float] = []
+        pointers = iter(self.pointers)
+        active, client, enabled = GL_1_3.glActiveTexture, GL_1_3.glClientActiveTexture, GL_1_0.glIsEnabled
+        for op in self.ops:
+            kind = op[0]
+            if kind == "get":
+                op[1](*op[2], next(pointers))
+            elif kind == "cap":
+                caps.append(float(enabled(op[1])))
+            elif kind == "unit":
+                active(op[1])
+            else:
+                client(op[1])
+        out: dict[str, tuple[float, ...]] = {}
+        free = np.isnan(self.expected)
+        for row in np.flatnonzero(~np.all((self.buffer == self.expected) | free, axis=1)):
+            out[self.get_keys[row]] = tuple(float(x) for x in self.buffer[row][~free[row]])
+        for j in np.flatnonzero(np.asarray(caps) != self.cap_expected):
+            out[self.cap_keys[j]] = (caps[j],)
+        for key, want in adopted.items():  # the implementation's own initial values instead of the tables'
+            if key in out and np.array_equal(np.float32(out[key]), np.float32(want)):
+                del out[key]
+        return out
+
+
+_READBACKS: dict[tuple[int, int, int, int], _Readback] = {}
+
+
+def differences(backend: Any, lists: Sequence[int] = ()) -> dict[str, tuple[float, ...]]:
+    """What this context holds that GL's initial state does not, by name (``"GL_LIGHT3 GL_DIFFUSE"``,
+    ``"enabled GL_FOG"``, ``"list 5"``): every piece of state the oracle's state machine models (materials of
+    both faces, lights, light model, colour material, enables, current colour / normal / texture coordinates,
+    matrices, stack depths, list nesting, the client arrays), the capabilities that change what the probe
+    reads, and whether the display lists ``lists`` still exist. Empty when the context is as GL starts it."""
+    error_codes()
+    _integer(GL.GL_LIST_INDEX)
+    if error_codes():  # a glGet raises an error only between glBegin and glEnd
+        return {"inside glBegin/glEnd": ()}
+    shape = (backend.max_lights, *_units(), _generic_attributes())
+    if shape not in _READBACKS:
+        _READBACKS[shape] = _Readback(backend.max_lights)
+    out = _READBACKS[shape].read(_ADOPTED.get(id(backend), {}))
+    for name in lists:
+        if GL_1_0.glIsList(name):
+            out[f"list {name}"] = ()
+    error_codes()  # a capability this context does not know reads as disabled, with GL_INVALID_ENUM
+    return out
+
+
+def reset_state(backend: Any) -> None:
+    """Set everything ``differences`` reads to GL's initial state, explicitly (not through glPopAttrib)."""
+    error_codes()
+    GL_1_0.glEnd()
+    GL_1_0.glEndList()
+    raw_function("glRenderMode")(GL.GL_RENDER)
+    for _ in range(_integer(GL.GL_ATTRIB_STACK_DEPTH)):
+        GL_1_0.glPopAttrib()
+    for _ in range(_integer(GL.GL_CLIENT_ATTRIB_STACK_DEPTH)):
+        GL_1_1.glPopClientAttrib()
+    if raw_function("glUseProgram"):
+        GL_2_0.glUseProgram(0)
+    coords, units = _units()
+    for unit in range(max(coords, units)):
+        GL_1_3.glActiveTexture(GL.GL_TEXTURE0 + unit)
+        if unit < coords:
+            GL_1_0.glMatrixMode(GL.GL_TEXTURE)
+            for _ in range(_integer(GL.GL_TEXTURE_STACK_DEPTH) - 1):
+                GL_1_0.glPopMatrix()
+            GL_1_0.glLoadIdentity()
+            GL_1_3.glMultiTexCoord4f(GL.GL_TEXTURE0 + unit, 0.0, 0.0, 0.0, 1.0)
+            GL_1_3.glClientActiveTexture(GL.GL_TEXTURE0 + unit)
+            GL_1_1.glDisableClientState(GL.GL_TEXTURE_COORD_ARRAY)
+        if unit < units:
+            for cap in _UNIT_CAPS_OFF:
+                GL_1_0.glDisable(_e(cap))
+    GL_1_3.glActiveTexture(GL.GL_TEXTURE0)
+    GL_1_3.glClientActiveTexture(GL.GL_TEXTURE0)
+    for mode in (GL.GL_PROJECTION, GL.GL_MODELVIEW):
+        GL_1_0.glMatrixMode(mode)
+        for _ in range(_integer(GL.GL_MODELVIEW_STACK_DEPTH if mode == GL.GL_MODELVIEW
+                                else GL.GL_PROJECTION_STACK_DEPTH) - 1):
+            GL_1_0.glPopMatrix()
+        GL_1_0.glLoadIdentity()
+    for cap in (*_CAPS_OFF, *(f"GL_LIGHT{i}" for i in range(backend.max_lights))):
+        GL_1_0.glDisable(_e(cap))  # GL_COLOR_MATERIAL off first: glMaterial leaves a tracked property alone
+    for cap in _CAPS_ON:
+        GL_1_0.glEnable(_e(cap))
+    for array, _pointer in CLIENT_ARRAYS:
+        GL_1_1.glDisableClientState(array)
+    for i in range(_generic_attributes()):
+        GL_2_0.glDisableVertexAttribArray(i)
+        if i > 0:
+            GL_2_0.glVertexAttrib4f(i, 0.0, 0.0, 0.0, 1.0)
+    GL_1_0.glColorMaterial(GL.GL_FRONT_AND_BACK, GL.GL_AMBIENT_AND_DIFFUSE)
+    for pname, value in MATERIAL_DEFAULTS:
+        GL_1_0.glMaterialfv(GL.GL_FRONT_AND_BACK, _e(pname), np.asarray(value, np.float32).ctypes.data_as(
+            ctypes.c_void_p))
+    for i in range(backend.max_lights):  # under the identity modelview: eye coordinates as given
+        for pname, value in light_defaults(i):
+            GL_1_0.glLightfv(GL.GL_LIGHT0 + i, _e(pname), np.asarray(value, np.float32).ctypes.data_as(
+                ctypes.c_void_p))
+    GL_1_0.glLightModelfv(GL.GL_LIGHT_MODEL_AMBIENT, np.asarray((0.2, 0.2, 0.2, 1.0), np.float32).ctypes.data_as(
+        ctypes.c_void_p))
+    GL_1_0.glLightModeli(GL.GL_LIGHT_MODEL_LOCAL_VIEWER, 0)
+    GL_1_0.glLightModeli(GL.GL_LIGHT_MODEL_TWO_SIDE, 0)
+    GL_1_0.glLightModeli(GL.GL_LIGHT_MODEL_COLOR_CONTROL, GL.GL_SINGLE_COLOR)
+    GL_1_0.glShadeModel(GL.GL_SMOOTH)
+    GL_1_0.glCullFace(GL.GL_BACK)
+    GL_1_0.glFrontFace(GL.GL_CCW)
+    GL_1_0.glPolygonMode(GL.GL_FRONT_AND_BACK, GL.GL_FILL)
+    GL_1_0.glListBase(0)
+    GL_1_0.glColor4f(1.0, 1.0, 1.0, 1.0)
+    GL_1_4.glSecondaryColor3f(0.0, 0.0, 0.0)
+    GL_1_0.glNormal3f(0.0, 0.0, 1.0)
+    GL_1_4.glFogCoordf(0.0)
+    GL_1_0.glIndexf(1.0)
+    GL_1_0.glEdgeFlag(GL.GL_TRUE)
+    _drain()
+
+
+def fresh_context(backend: Any) -> None:
+    """Replace the backend's GL context with a new one of the same class (made current by its constructor)."""
+    old = backend.context
+    with contextlib.suppress(Exception):
+        backend.fbos.release()
+    destroy = getattr(old, "destroy", None)
+    if callable(destroy):
+        destroy()
+    cls = type(old)
+    backend.context = cls(name=backend.name) if "name" in inspect.signature(cls).parameters else cls()
+    backend.fbos = type(backend.fbos)()
+    error_codes()
+
+
+def isolate(backend: Any, ex: StreamExecutor | None) -> str | None:
+    """After a pass: settle it, pop litmus's entries, and check the context is at GL's initial state; if not,
+    reset what differs, and failing that make a fresh context. Returns what was done, or None when the
+    context was clean."""
+    lists = sorted(ex.lists) if ex is not None else []
+    try:
+        if ex is not None:
+            settle(ex)
+        backend._end()
+        _drain()
+        off = differences(backend, lists)
+        if not off:
+            return None
+        what = ", ".join(sorted(off)[:6]) + (f" and {len(off) - 6} more" if len(off) > 6 else "")
+        reset_state(backend)
+        for name in lists:
+            GL_1_0.glDeleteLists(name, 1)
+        error_codes()
+        still = differences(backend, lists)
+        if not still:
+            return f"the context was not at GL's initial state after the stream ({what}): reset explicitly"
+        reason = f"{', '.join(sorted(still)[:6])} could not be reset"
+    except Exception as exc:  # a context litmus cannot read back or reset is not used for the next stream
+        what, reason = "unknown", f"{type(exc).__name__}: {exc}"
+    fresh_context(backend)
+    left = differences(backend)
+    if left:  # the implementation's own initial values: the reference from now on
+        _ADOPTED.setdefault(id(backend), {}).update(left)
+    return f"the context was not at GL's initial state after the stream ({what}; {reason}): " \
+           "a fresh GL context was made for the next stream"
+
+
 def _feedback_pass(backend: Any, stream: CallStream, executor: type[StreamExecutor],
-                   floats: int) -> tuple[StreamExecutor, np.ndarray | None]:
+                   floats: int, notes: list[str]) -> tuple[StreamExecutor, np.ndarray | None]:
     """Pass 1 into a buffer of ``floats``: the executor, and the buffer as GL filled it (None on overflow)."""
     buf = np.zeros(floats, dtype=np.float32)
     _prepare(backend, INITIAL_VIEWPORT)
-    ex = executor(stream, feedback=True)
+    ex: StreamExecutor | None = None
+    count = -1
     try:
+        ex = executor(stream, feedback=True)
         GL_1_0.glFeedbackBuffer(floats, GL.GL_4D_COLOR_TEXTURE, buf.ctypes.data_as(ctypes.c_void_p))
         GL_1_0.glRenderMode(GL.GL_FEEDBACK)
         error_names()
         ex.run()
         ex.finish()
         count = int(GL_1_0.glRenderMode(GL.GL_RENDER))
-        ex.delete_lists()
     finally:
-        backend._end()
-        _reset_current()
+        note = isolate(backend, ex)
+        if note:
+            notes.append(note)
+    assert ex is not None
     return ex, (buf[:count] if count >= 0 else None)
 
 
 def _image_pass(backend: Any, stream: CallStream, executor: type[StreamExecutor], fmt: int,
-                size: tuple[int, int]) -> np.ndarray | None:
+                size: tuple[int, int], notes: list[str]) -> np.ndarray | None:
     """Pass 2 into a framebuffer object of ``fmt``: (H, W, 4) as read back, bottom-up; None without one."""
     width, height = size
     _prepare(backend, INITIAL_VIEWPORT)
+    ex: StreamExecutor | None = None
     try:
         if not backend.fbos.bind(fmt, width, height):
             return None
@@ -473,7 +837,7 @@ def _image_pass(backend: Any, stream: CallStream, executor: type[StreamExecutor]
         ex = executor(stream, feedback=False)
         ex.run()
         ex.finish()
-        ex.delete_lists()
+        settle(ex)  # before the read: the framebuffer the stream drew into is still bound
         dtype, gl_type = (np.uint8, GL.GL_UNSIGNED_BYTE) if fmt == GL.GL_RGBA8 else (np.float32, GL.GL_FLOAT)
         out = np.empty((height, width, 4), dtype=dtype)
         GL_1_0.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
@@ -481,24 +845,26 @@ def _image_pass(backend: Any, stream: CallStream, executor: type[StreamExecutor]
         error_names()
         return out
     finally:
-        backend._end()
-        _reset_current()
+        note = isolate(backend, ex)
+        if note:
+            notes.append(note)
 
 
 def run_stream(backend: Any, stream: CallStream, size: tuple[int, int] | None = None,
                executor: type[StreamExecutor] = StreamExecutor) -> ProbeResult:
     """The calls probe for one stream on ``backend`` (a GLBackend: its _begin/_end and framebuffers)."""
     start = time.perf_counter()
+    notes: list[str] = []  # what isolating the stream took, when more than popping litmus's entries
     with unchecked():
         floats = feedback_floats(stream)
-        ex, buf = _feedback_pass(backend, stream, executor, floats)
+        ex, buf = _feedback_pass(backend, stream, executor, floats, notes)
         if buf is None:
             floats *= OVERFLOW_RETRY
-            ex, buf = _feedback_pass(backend, stream, executor, floats)
+            ex, buf = _feedback_pass(backend, stream, executor, floats, notes)
         state: dict[str, Any] = {"queries": ex.queries, "error_reads": ex.error_reads, "skipped": ex.skipped}
         if buf is None:
             result = ProbeResult("error", STREAM_PROBE, gl_errors=ex.errors, state=state,
-                                 detail=f"the feedback buffer overflowed at {floats} floats")
+                                 detail="; ".join([f"the feedback buffer overflowed at {floats} floats", *notes]))
             result.elapsed_s = time.perf_counter() - start
             return result
         fb = parse_stream_feedback(buf)
@@ -511,17 +877,19 @@ def run_stream(backend: Any, stream: CallStream, size: tuple[int, int] | None = 
                              gl_errors=ex.errors, state=state, detail="; ".join([detail, *fb.problems]))
         if size is not None:
             size = (int(size[0]), int(size[1]))
-            img8 = _image_pass(backend, stream, executor, GL.GL_RGBA8, size)
+            img8 = _image_pass(backend, stream, executor, GL.GL_RGBA8, size, notes)
             if img8 is None:
                 result.detail += f"; no complete GL_RGBA8 framebuffer of {size[0]}x{size[1]}: no image"
             else:
                 result.image = img8.astype(np.float64) / 255.0
-                img32 = _image_pass(backend, stream, executor, GL.GL_RGBA32F, size)
+                img32 = _image_pass(backend, stream, executor, GL.GL_RGBA32F, size, notes)
                 if img32 is None:
                     result.detail += "; no GL_RGBA32F framebuffer: image_float left out"
                 else:
                     result.image_float = img32.astype(np.float64)
                 result.detail += "; image rows bottom-up (image[y, x] is window pixel (x, y))"
+    for note in dict.fromkeys(notes):
+        result.detail += f"; isolation: {note}"
     result.elapsed_s = time.perf_counter() - start
     return result
 
