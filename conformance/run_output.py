@@ -97,6 +97,14 @@ def _reporter() -> Any:
     return _config[0].pluginmanager.getplugin("terminalreporter") if _config else None
 
 
+@pytest.hookimpl(tryfirst=True)
+def pytest_keyboard_interrupt(excinfo: pytest.ExceptionInfo[BaseException]) -> None:
+    """A run stopped by a signal must end within seconds: pytest would render every frame of the traceback
+    (reading and parsing each frame's source, about a second on a busy machine) only to print the last one."""
+    if len(excinfo.traceback) > 1:
+        excinfo.traceback = excinfo.traceback[-1:]
+
+
 def pytest_warning_recorded(warning_message: Any, when: str, nodeid: str, location: Any) -> None:
     message = str(warning_message.message).splitlines()[0] if str(warning_message.message) else ""
     where = f"{warning_message.filename}:{warning_message.lineno}"

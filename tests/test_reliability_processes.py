@@ -230,3 +230,58 @@ def descendants_with_gl_workers(pid: int) -> list[int]:
     """Every process below ``pid`` if GL workers are among them (below its xdist workers), else none."""
     below = descendants_of(pid)
     return below if any(workers_of(p) for p in below) else []
+
+
+SHUTDOWN_BOUND_S = 5.0
+"""After SIGTERM or SIGINT every process of a run's tree is gone within this, on a machine at load 5."""
+
+
+@pytest.fixture
+def busy_machine():
+    """Two busy processes per CPU beside the test (as .ci/load makes them), for as long as the test runs."""
+    busy = [subprocess.Popen(["sh", "-c", "while :; do :; done"]) for _ in range(2 * (os.cpu_count() or 1))]
+    try:
+        yield
+    finally:
+        for proc in busy:
+            proc.kill()
+            proc.wait()
+
+
+@pytest.mark.parametrize("how", [("SIGTERM", "2"), ("SIGINT", "2"), ("SIGTERM", "0")],
+                         ids=["sigterm-xdist", "sigint-xdist", "sigterm-one-process"])
+def test_shutdown_after_a_signal_is_bounded_under_load(tmp_path: Path, busy_machine, how: tuple[str, str]) -> None:
+    """A run whose GL workers hang, signalled on a loaded machine: the run, its xdist workers, their GL workers and
+    the report watcher are all gone within SHUTDOWN_BOUND_S of the signal, the exit status is 128 + N and the
+    report says interrupted."""
+    name, workers = how
+    s = signal.Signals[f"{name}"]
+    report = tmp_path / "run"
+    proc = start_run(report, HANGS_LATER, "ambient_light,ambient_scene,diffuse,emission,specular_exponent",
+                     "--probe", "point", "-n", workers, hang_after=10)
+    tree: list[int] = []
+    try:
+        wait_for(lambda: hang_mark(report).exists() or proc.poll() is not None, 300, "a GL worker to hang")
+        assert proc.poll() is None, (tmp_path / "run.log").read_text()[-2000:]
+        tree = wait_for(lambda: [*descendants_of(proc.pid), proc.pid] if (
+            workers == "0" or descendants_with_gl_workers(proc.pid)) else [], 60, "the run's whole tree")
+        signalled = time.monotonic()
+        proc.send_signal(s)
+        while any(alive(p) for p in tree) and time.monotonic() - signalled < 60:
+            time.sleep(0.02)
+        took = time.monotonic() - signalled
+        left = [p for p in tree if alive(p)]
+    finally:
+        for p in [proc.pid, *tree]:
+            if alive(p):
+                os.kill(p, signal.SIGKILL)
+    log = (tmp_path / "run.log").read_text()
+    assert not left and took <= SHUTDOWN_BOUND_S, (f"{len(tree)} processes, {len(left)} left, {took:.1f} s",
+                                                   log[-2000:])
+    assert proc.wait(timeout=10) == 128 + s, log[-2000:]
+    meta = json.loads((report / "run.json").read_text())
+    assert meta["state"] == "interrupted" and meta["signal"] == name
+    assert 'data-state="interrupted"' in (report / "index.html").read_text()
+    assert "Traceback" not in log and "Exception ignored" not in log, log[-2000:]
+    print(f"\n{name}, -n {workers}, beside {2 * (os.cpu_count() or 1)} busy processes: {len(tree)} processes gone "
+          f"in {took:.2f} s")

@@ -183,6 +183,9 @@ def run_command(args: argparse.Namespace) -> int:
                    "-o", "console_output_style=classic",
                    # pytest cannot rewrite the asserts of conformance and oracle, imported before it starts: harmless
                    "-W", "ignore::pytest.PytestAssertRewriteWarning",
+                   # pytest's hunt for exceptions raised in __del__ runs the garbage collector over and over when
+                   # the session ends (half a second on a busy machine, also after a signal): not the user's concern
+                   "-p", "no:unraisableexception",
                    # test ids relative to the installed packages: conformance/suite/test_x.py::test_y wherever litmus
                    # runs from, never the install path (JUnit classnames, the report's headings)
                    "--rootdir", str(PACKAGES_ROOT)]
@@ -252,7 +255,8 @@ def _final_report(report_dir: Path, meta: dict[str, Any], wall: float) -> str | 
 
     try:
         (report_dir / "run.json").write_text(json.dumps(meta, indent=1))
-        summary = write_report(report_dir, wall_s=wall)
+        # a run stopped by a signal must end within seconds: its chart is left to `litmus report DIR`
+        summary = write_report(report_dir, wall_s=wall, chart=meta.get("state") != "interrupted")
         rewrites = load_run(report_dir, allow_empty=True).report_rewrites
     except (OSError, ReportInputError) as exc:
         print(f"litmus run: the report in {report_dir} could not be written: {exc}; the results are in "

@@ -64,12 +64,24 @@ def _write_if_changed(path: Path, text: str) -> None:
     _write(path, text)
 
 
+def _bytecode_cache():  # -> jinja2.BytecodeCache | None
+    import jinja2
+
+    try:
+        return jinja2.FileSystemBytecodeCache()
+    except (OSError, RuntimeError):  # no private folder can be made: compile every time
+        return None
+
+
 def _environment():  # -> jinja2.Environment
     import jinja2
 
+    # compiled templates are kept on disk (jinja2's per-user cache folder in the temporary directory, keyed by
+    # each template's source): the final report after a signal must be quick, and compiling costs most of it
     env = jinja2.Environment(loader=jinja2.PackageLoader("conformance.report", "templates"),
                              autoescape=jinja2.select_autoescape(["html", "j2"]), trim_blocks=True,
-                             lstrip_blocks=True, undefined=jinja2.ChainableUndefined)
+                             lstrip_blocks=True, undefined=jinja2.ChainableUndefined,
+                             bytecode_cache=_bytecode_cache())
     env.filters["fmt"] = lambda v, spec="%.6g": "—" if v is None else spec % v
     env.filters["vec"] = lambda vs, spec="%.6f": " ".join(spec % v for v in (vs or []))
     env.filters["when"] = lambda t: time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime(t)) if t else "—"
@@ -195,14 +207,15 @@ def _run_info(data: RunData) -> dict[str, Any]:
             "sources": data.sources}
 
 
-def render_run(data: RunData, out: Path, *, charts_too: bool = True, up: str = "") -> str:
-    """Write one run's report into ``out`` (index, feature pages, results.json); return a one-line summary."""
+def render_run(data: RunData, out: Path, *, charts_too: bool = True, chart: bool = True, up: str = "") -> str:
+    """Write one run's report into ``out`` (index, feature pages, results.json); return a one-line summary.
+    ``chart=False`` leaves the error chart out (the page says ``litmus report DIR`` draws it)."""
     out.mkdir(parents=True, exist_ok=True)
     _copy_inputs(data, out)
     _copy_static(out)
     backend = data.backend
     failures = _prepare_cases(data, out, backend)
-    error_chart = charts_too and charts.error_distribution(data.cases, out / "charts" / "errors.svg")
+    error_chart = charts_too and chart and charts.error_distribution(data.cases, out / "charts" / "errors.svg")
     bench, bench_problems = charts.bench_charts(out)
     info = _run_info(data)
     run_summary = summary.run_summary(data.cases, data.tests)
@@ -234,10 +247,12 @@ def render_run(data: RunData, out: Path, *, charts_too: bool = True, up: str = "
     return summary.summary_text(run_summary)
 
 
-def write_report(report_dir: Path, wall_s: float | None = None, *, final: bool = True) -> str:
+def write_report(report_dir: Path, wall_s: float | None = None, *, final: bool = True, chart: bool = True) -> str:
     """Write results.json, index.html and the feature pages into report_dir; return a one-line summary.
 
     ``final=False`` is the cheap rewrite done while a run goes on: the same pages without the charts.
+    ``chart=False``: the final pages and results without the error chart (a run stopped by a signal must end
+    quickly; matplotlib costs a second or more).
     """
     report_dir = Path(report_dir)
     data = load_run(report_dir, allow_empty=True)
@@ -245,7 +260,7 @@ def write_report(report_dir: Path, wall_s: float | None = None, *, final: bool =
         data.meta["wall_s"] = wall_s
     if not final and not data.meta.get("state"):  # a rewrite while plain pytest runs (no run.json says so)
         data.meta["state"] = "running"
-    return render_run(data, report_dir, charts_too=final)
+    return render_run(data, report_dir, charts_too=final, chart=chart)
 
 
 def _label(data: RunData, k: int) -> str:
