@@ -5,6 +5,7 @@ fails; a repaired deviation is reported as fixed (tests/mesa_wrappers.py)."""
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -25,6 +26,17 @@ def litmus_run(backend: str, features: str, report: Path, *extra: str) -> tuple[
     return proc.returncode, summary, proc.stdout[-4000:] + proc.stderr[-4000:]
 
 
+def assert_clean_output(out: str, groups: set[str]) -> None:
+    """A passing run prints one line per test group, pytest's count line and litmus's own lines: no warning, no
+    per-test dots, no xdist start-up lines."""
+    lines = [line for line in out.splitlines() if line.strip()]
+    assert {line.split()[0] for line in lines if line.startswith("  ")} == groups, out
+    others = [line for line in lines if not line.startswith("  ")]
+    assert all(re.fullmatch(r"\d+ passed in [\d.]+s( \(.*\))?", line) or line.startswith("litmus: ")
+               for line in others), out
+    assert "warning" not in out.lower() and "Traceback" not in out, out
+
+
 def wrapper(name: str) -> str:
     return f"tests.mesa_wrappers:{name}"
 
@@ -37,6 +49,7 @@ def test_mesa_as_it_is_passes_with_its_expectations(tmp_path: Path) -> None:
     assert {"shininess-0-attenuated-specular", "vertex-w-not-divided"} <= set(summary["known"]), out
     assert summary["tests"]["failed"] == 0 and summary["tests"]["passed"] > 0
     assert "known deviations reproduced" in out and "0 new failures" in out
+    assert_clean_output(out, {"specular_exponent", "vertex_w"})
     # JUnit names each test's feature and the known deviations it reproduced, with their case counts
     junit = ET.parse(tmp_path / "junit.xml").getroot()
     known = {}

@@ -113,3 +113,21 @@ def test_the_wire_refuses_pickles() -> None:
         read_message(read_fd, deadline=None)
     os.close(read_fd)
     os.close(write_fd)
+
+
+def test_del_raises_nothing_once_module_globals_are_gone(monkeypatch: pytest.MonkeyPatch) -> None:
+    """At interpreter exit Python sets a module's globals to None before the last objects die, so a WorkerBackend
+    a script never closed meets ``contextlib`` and ``os`` as None in ``__del__``; an object whose constructor
+    raised before it had a process has no ``_proc``. Neither may raise (Python would print "Exception ignored in
+    WorkerBackend.__del__" with an AttributeError); the worker dies with its parent in any case."""
+    import conformance.backends.worker as worker_module
+
+    backend = open_backend(FAULTY, timeout_s=600)
+    try:
+        for name in ("contextlib", "os", "signal", "subprocess"):
+            monkeypatch.setattr(worker_module, name, None)
+        backend.__del__()
+        WorkerBackend.__new__(WorkerBackend).__del__()
+    finally:
+        monkeypatch.undo()
+        backend.close()
