@@ -18,12 +18,14 @@ from typing import Any
 import numpy as np
 
 from conformance.backends.probes import FEEDBACK_VERTEX_FLOATS, walk_feedback
-from oracle.calls import Call, CallStream, enum_value
+from oracle.calls import SIGNATURES, Call, CallStream, enum_value
+from oracle.glstate import MAX_EXECUTED_CALLS, StreamLimitError, check_limits
 
 DRAW_COMMANDS = ("glBegin", "glDrawArrays", "glDrawElements")
 VERTEX_CALLS = ("glVertex2f", "glVertex3f", "glVertex4f", "glVertex2fv", "glVertex3fv", "glVertex4fv")
 CLIP_MARGIN = 4  # clipping a polygon against six planes adds vertices; a strip repeats each vertex thrice
 MAX_LIST_NESTING = 64  # GL_MAX_LIST_NESTING's minimum (GL 2.1 table 6.38)
+_COMPILE_MODES = (enum_value("GL_COMPILE"), enum_value("GL_COMPILE_AND_EXECUTE"))  # glNewList's valid modes
 
 
 def tag(i: int) -> tuple[float, float, float, float]:
@@ -87,21 +89,53 @@ def _vertices_of(c: Call) -> int:
     return 0
 
 
+def check_stream(stream: CallStream) -> None:
+    """StreamLimitError (a ValueError: the worker answers it as a result with status "error" and its one-line
+    message) for a stream the calls probe must not run: one beyond the oracle's limits
+    (``oracle.glstate.check_limits``: more than MAX_STREAM_CALLS calls, or display lists that would have it
+    execute more than MAX_EXECUTED_CALLS, counted without expanding them), as ``litmus probe`` refuses it
+    before anything runs. A list bomb (list k calls list k + 1 twice, 64 deep) sent straight to a backend is
+    refused here, in the time it takes to read its calls, before GL or ``stream_counts`` could spend 2^64 runs
+    on it. A modelled call with the wrong number of arguments is left out of the count (the executor skips it);
+    a stream whose calls the count cannot read is left to ``stream_counts``' own bound."""
+    runnable = CallStream(tuple(c for c in stream.calls
+                                if c.name not in SIGNATURES or len(c.args) == len(SIGNATURES[c.name])))
+    try:
+        check_limits(runnable)
+    except StreamLimitError as exc:
+        raise StreamLimitError(f"call stream too large: {exc}") from None
+    except (TypeError, ValueError, IndexError, OverflowError):  # arguments the count cannot read
+        pass
+
+
 def stream_counts(stream: CallStream) -> tuple[int, int]:
-    """(vertices, draw commands) the stream executes, display lists expanded as they stand when called."""
+    """(vertices, draw commands) the stream executes, display lists expanded as they stand when called.
+
+    Refuses what ``check_stream`` refuses, and bounds its own expansion the same way: past
+    len(stream.calls) + MAX_EXECUTED_CALLS calls visited it raises StreamLimitError, so no stream (even one
+    whose lists this count follows where GL would not) can make it expand without end."""
+    check_stream(stream)
     lists: dict[int, list[Call]] = {}
     compiling: tuple[int, int, list[Call]] | None = None  # (name, mode, calls)
+    budget = len(stream.calls) + MAX_EXECUTED_CALLS
+    visited = 0
 
     def run(calls: Sequence[Call], depth: int) -> tuple[int, int]:
-        nonlocal compiling
+        nonlocal compiling, visited
         vertices = draws = 0
         for c in calls:
+            visited += 1
+            if visited > budget:
+                raise StreamLimitError(f"call stream too large: its display lists would have the calls probe "
+                                       f"expand more than {budget:,} calls (each list's calls counted every "
+                                       f"time it runs, nested up to GL_MAX_LIST_NESTING {MAX_LIST_NESTING})")
             if compiling is not None and depth == 0 and c.name != "glEndList":
                 compiling[2].append(c)
                 if compiling[1] == enum_value("GL_COMPILE"):
                     continue
-            if c.name == "glNewList" and depth == 0 and compiling is None and len(c.args) == 2:
-                compiling = (int(c.args[0]), enum_value(c.args[1]) or 0, [])
+            if c.name == "glNewList" and depth == 0 and compiling is None and len(c.args) == 2 and \
+                    int(c.args[0]) > 0 and enum_value(c.args[1]) in _COMPILE_MODES:  # as the executor tracks it
+                compiling = (int(c.args[0]), enum_value(c.args[1]), [])
             elif c.name == "glEndList" and depth == 0 and compiling is not None:
                 lists[compiling[0]] = compiling[2]
                 compiling = None
