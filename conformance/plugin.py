@@ -11,7 +11,6 @@ Profiles: ``--hypothesis-profile dev|ci|thorough|calibrate`` (calibrate: 1000 de
 from __future__ import annotations
 
 import inspect
-import os
 import sys
 from collections.abc import Iterable, Iterator, MutableSet
 from pathlib import Path
@@ -219,7 +218,7 @@ def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None):
         from conformance.report import write_report
 
         # xdist workers each rewrite the whole report (every worker's results): together, as often as one would
-        workers = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1") or 1)
+        workers = int(_xdist_worker(item.config).get("workercount", 1))
         wait = workers * max(REPORT_REWRITE_SECONDS, REPORT_REWRITE_COST * _last_cost.get(report_dir, 0.0))
         if time.monotonic() - _last_rewrite.get(report_dir, -1e9) < wait:
             return
@@ -236,11 +235,18 @@ def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None):
                           stacklevel=1)
 
 
+def _xdist_worker(config: pytest.Config) -> dict[str, Any]:
+    """What xdist tells this process, when it is one of xdist's workers (its id, the number of workers); {}
+    otherwise. Read from the config, never from PYTEST_XDIST_WORKER: a litmus run started by a process that is
+    itself an xdist worker (litmus's own tests under xdist) inherits that variable and is no worker."""
+    return dict(getattr(config, "workerinput", None) or {})
+
+
 def pytest_sessionfinish(session: pytest.Session) -> None:
     """With --litmus-report, the full report at the end, unless --litmus-no-final-report leaves it to the caller
     (``litmus run`` writes it itself, with the run's wall time)."""
     report_dir = _option(session.config, "--litmus-report", "litmus_report")
-    if not report_dir or os.environ.get("PYTEST_XDIST_WORKER") or session.config.getoption("--litmus-no-final-report"):
+    if not report_dir or _xdist_worker(session.config) or session.config.getoption("--litmus-no-final-report"):
         return
     from pathlib import Path
 
@@ -268,7 +274,7 @@ def litmus_session(request: pytest.FixtureRequest):  # -> conformance.harness.Se
     from conformance.harness import Session
 
     config = request.config
-    worker = os.environ.get("PYTEST_XDIST_WORKER", "")
+    worker = str(_xdist_worker(config).get("workerid", ""))
     session = Session(
         backend_name=_option(config, "--backend", "litmus_backend") or DEFAULT_BACKEND,
         probes=tuple(config.getoption("--probe") or PROBES),
