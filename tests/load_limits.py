@@ -7,7 +7,7 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
-HEALTHY_MARGIN = 20.0
+HEALTHY_MARGIN = 10.0
 """How many times a healthy round trip, measured now, a hang's time limit allows."""
 HEALTHY_FLOOR_S = 3.0
 

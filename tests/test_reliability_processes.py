@@ -248,6 +248,7 @@ def busy_machine():
             proc.wait()
 
 
+@pytest.mark.alone
 @pytest.mark.parametrize("how", [("SIGTERM", "2"), ("SIGINT", "2"), ("SIGTERM", "0")],
                          ids=["sigterm-xdist", "sigint-xdist", "sigterm-one-process"])
 def test_shutdown_after_a_signal_is_bounded_under_load(tmp_path: Path, busy_machine, how: tuple[str, str]) -> None:

@@ -239,6 +239,7 @@ def timed(args: list[str], memory: int, tmp_path: Path) -> tuple[int, str, str, 
     return proc.returncode, out.read_text(), err.read_text(), seconds, usage.ru_maxrss * 1024
 
 
+@pytest.mark.alone
 def test_a_trace_of_10_5_calls_is_judged_within_bounded_time_and_memory(tmp_path: Path) -> None:
     report = tmp_path / "report"
     code, _, err, seconds, rss = timed(["trace", str(HOSTILE / "many_calls.c"), "--backend", "osmesa-llvmpipe",
@@ -373,6 +374,7 @@ STREAM_BOUNDS = {"shade": (30.0, 1 << 30), "probe": (60.0, 1 << 30)}  # seconds,
 STREAM_MEMORY_LIMIT = 8 << 30
 
 
+@pytest.mark.alone
 def test_a_stream_of_many_calls_is_shaded_and_probed_within_bounded_time_and_memory(tmp_path: Path) -> None:
     calls = lit_triangles(STREAM_CALLS)
     path = stream_file(tmp_path / "large.json", calls)
