@@ -30,9 +30,10 @@ def assert_clean_output(out: str, groups: set[str]) -> None:
     """A passing run prints one line per test group, pytest's count line and litmus's own lines: no warning, no
     per-test dots, no xdist start-up lines."""
     lines = [line for line in out.splitlines() if line.strip()]
-    assert {line.split()[0] for line in lines if line.startswith("  ")} == groups, out
+    shown = {line.split()[0] for line in lines if line.startswith("  ")}
+    assert groups <= shown <= groups | {"known_deviations"}, out  # the replays of known deviations: a group too
     others = [line for line in lines if not line.startswith("  ")]
-    assert all(re.fullmatch(r"\d+ passed in [\d.]+s( \(.*\))?", line) or line.startswith("litmus: ")
+    assert all(re.fullmatch(r"\d+ passed(, \d+ \w+)* in [\d.]+s( \(.*\))?", line) or line.startswith("litmus: ")
                for line in others), out
     assert "warning" not in out.lower() and "Traceback" not in out, out
 
