@@ -51,6 +51,9 @@ def pytest_addoption(parser: pytest.Parser) -> None:
                     help="probe(s) to run (repeatable; default: all that apply to each test)")
     group.addoption("--litmus-report", default=None, metavar="DIR",
                     help="directory for results.jsonl (written as the run goes)")
+    group.addoption("--litmus-shrink-seconds", type=float, default=None, metavar="S",
+                    help="how long hypothesis may shrink one failing test (default per profile: "
+                    + ", ".join(f"{k} {v:g} s" for k, v in SHRINK_SECONDS.items()) + ")")
     group.addoption("--litmus-no-final-report", action="store_true", default=False,
                     help="write no report or summary at the session's end: the caller does (litmus run does)")
     group.addoption("--litmus-expectations", default=None, metavar="FILE",
@@ -67,8 +70,9 @@ def pytest_configure(config: pytest.Config) -> None:
     profile = config.getoption("hypothesis_profile", None) or "default"
     from hypothesis.internal.conjecture import engine  # no public setting for this limit exists
 
-    if hasattr(engine, "MAX_SHRINKING_SECONDS") and profile in SHRINK_SECONDS:
-        engine.MAX_SHRINKING_SECONDS = SHRINK_SECONDS[profile]
+    seconds = config.getoption("--litmus-shrink-seconds", None) or SHRINK_SECONDS.get(profile)
+    if hasattr(engine, "MAX_SHRINKING_SECONDS") and seconds:
+        engine.MAX_SHRINKING_SECONDS = seconds
     for name, description in FEATURES.items():
         config.addinivalue_line("markers", f"{name}: litmus feature: {description}")
 

@@ -114,7 +114,10 @@ def test_order_bugs_are_caught_by_the_stateful_suite_not_by_the_scene_suite(tmp_
     code, results, log = litmus_run(tmp_path / "scenes", "--backend", spec, "--features",
                                     "color_material,two_sided,emission", *mesa)
     assert code == 0, log[-3000:]
-    code, results, log = litmus_run(tmp_path / "streams", "--backend", spec, "--features", "call_order", *mesa)
+    # shrinking runs to its end (not 30 s of it, which a busy machine fills with fewer steps): the test asserts
+    # on the minimal stream
+    code, results, log = litmus_run(tmp_path / "streams", "--backend", spec, "--features", "call_order", *mesa,
+                                    "--shrink-seconds", "3600")
     assert code == 1, log[-3000:]
     fails = [c for c in results["cases"] if c["status"] == "fail" and c["feature"] == "call_order"]
     assert fails and any(c.get("stream") for c in fails)
