@@ -222,16 +222,7 @@ class StreamExecutor:
         if _integer(GL.GL_LIST_INDEX) != 0:
             GL_1_0.glEndList()
             self._record_errors(last, "glEndList()", injected=True)
-        for mode, depth in ((GL.GL_MODELVIEW, GL.GL_MODELVIEW_STACK_DEPTH),
-                            (GL.GL_PROJECTION, GL.GL_PROJECTION_STACK_DEPTH),
-                            (GL.GL_TEXTURE, GL.GL_TEXTURE_STACK_DEPTH)):
-            GL_1_0.glMatrixMode(mode)
-            for _ in range(_integer(depth) - 1):
-                GL_1_0.glPopMatrix()
-        for _ in range(_integer(GL.GL_ATTRIB_STACK_DEPTH) - self._base_depths[0]):
-            GL_1_0.glPopAttrib()
-        for _ in range(_integer(GL.GL_CLIENT_ATTRIB_STACK_DEPTH) - self._base_depths[1]):
-            GL_1_1.glPopClientAttrib()
+        _pop_stacks((*_MAIN_STACKS, (GL.GL_TEXTURE, GL.GL_TEXTURE_STACK_DEPTH)), self._base_depths)
         error_names()
 
     def execute(self, k: int, c: Call) -> None:
@@ -534,6 +525,23 @@ def _drain() -> None:
     error_codes()
 
 
+
+_MAIN_STACKS = ((GL.GL_MODELVIEW, GL.GL_MODELVIEW_STACK_DEPTH), (GL.GL_PROJECTION, GL.GL_PROJECTION_STACK_DEPTH))
+
+
+def _pop_stacks(matrix_stacks: tuple[tuple[int, int], ...], base_depths: tuple[int, int]) -> None:
+    """Pop each matrix stack in ``matrix_stacks`` ((mode, its depth query) pairs) to its first entry, then the
+    attribute and client-attribute stacks down to ``base_depths`` (litmus's own entries stay)."""
+    for mode, depth in matrix_stacks:
+        GL_1_0.glMatrixMode(mode)
+        for _ in range(_integer(depth) - 1):
+            GL_1_0.glPopMatrix()
+    for _ in range(_integer(GL.GL_ATTRIB_STACK_DEPTH) - base_depths[0]):
+        GL_1_0.glPopAttrib()
+    for _ in range(_integer(GL.GL_CLIENT_ATTRIB_STACK_DEPTH) - base_depths[1]):
+        GL_1_1.glPopClientAttrib()
+
+
 def settle(ex: StreamExecutor) -> None:
     """End whatever the stream (or an exception that cut it short) left open, with litmus's entries of the
     attribute stacks still on: glBegin, glNewList, feedback mode, matrix pushes on every texture unit, the
@@ -550,15 +558,7 @@ def settle(ex: StreamExecutor) -> None:
         for _ in range(_integer(GL.GL_TEXTURE_STACK_DEPTH) - 1):
             GL_1_0.glPopMatrix()
     GL_1_3.glActiveTexture(GL.GL_TEXTURE0)
-    for mode, depth in ((GL.GL_MODELVIEW, GL.GL_MODELVIEW_STACK_DEPTH),
-                        (GL.GL_PROJECTION, GL.GL_PROJECTION_STACK_DEPTH)):
-        GL_1_0.glMatrixMode(mode)
-        for _ in range(_integer(depth) - 1):
-            GL_1_0.glPopMatrix()
-    for _ in range(_integer(GL.GL_ATTRIB_STACK_DEPTH) - ex._base_depths[0]):
-        GL_1_0.glPopAttrib()
-    for _ in range(_integer(GL.GL_CLIENT_ATTRIB_STACK_DEPTH) - ex._base_depths[1]):
-        GL_1_1.glPopClientAttrib()
+    _pop_stacks(_MAIN_STACKS, ex._base_depths)
     for name in sorted(ex.lists):
         GL_1_0.glDeleteLists(name, 1)
     _drain()
