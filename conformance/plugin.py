@@ -54,6 +54,9 @@ def pytest_addoption(parser: pytest.Parser) -> None:
     group.addoption("--litmus-shrink-seconds", type=float, default=None, metavar="S",
                     help="how long hypothesis may shrink one failing test (default per profile: "
                     + ", ".join(f"{k} {v:g} s" for k, v in SHRINK_SECONDS.items()) + ")")
+    group.addoption("--litmus-shrink-steps", type=int, default=None, metavar="N",
+                    help="at most N successful shrinks of one failing test (hypothesis's default: 500); with a "
+                    "derandomised profile the example shrunk to is then the same however fast the machine is")
     group.addoption("--litmus-no-final-report", action="store_true", default=False,
                     help="write no report or summary at the session's end: the caller does (litmus run does)")
     group.addoption("--litmus-expectations", default=None, metavar="FILE",
@@ -73,6 +76,9 @@ def pytest_configure(config: pytest.Config) -> None:
     seconds = config.getoption("--litmus-shrink-seconds", None) or SHRINK_SECONDS.get(profile)
     if hasattr(engine, "MAX_SHRINKING_SECONDS") and seconds:
         engine.MAX_SHRINKING_SECONDS = seconds
+    steps = config.getoption("--litmus-shrink-steps", None)
+    if hasattr(engine, "MAX_SHRINKS") and steps:
+        engine.MAX_SHRINKS = steps
     for name, description in FEATURES.items():
         config.addinivalue_line("markers", f"{name}: litmus feature: {description}")
 

@@ -114,10 +114,10 @@ def test_order_bugs_are_caught_by_the_stateful_suite_not_by_the_scene_suite(tmp_
     code, results, log = litmus_run(tmp_path / "scenes", "--backend", spec, "--features",
                                     "color_material,two_sided,emission", *mesa)
     assert code == 0, log[-3000:]
-    # shrinking runs to its end (not 30 s of it, which a busy machine fills with fewer steps): the test asserts
-    # on the minimal stream
+    # shrinking bounded by steps, not by time (30 s, which a busy machine fills with fewer steps): the derandomised
+    # profile then shrinks to the same stream on any machine (60 steps: 11 distinct calls in 25, 21 s quiet)
     code, results, log = litmus_run(tmp_path / "streams", "--backend", spec, "--features", "call_order", *mesa,
-                                    "--shrink-seconds", "3600")
+                                    "--shrink-seconds", "3600", "--shrink-steps", "60")
     assert code == 1, log[-3000:]
     fails = [c for c in results["cases"] if c["status"] == "fail" and c["feature"] == "call_order"]
     assert fails and any(c.get("stream") for c in fails)

@@ -30,6 +30,9 @@ def add_subcommand(sub: Any) -> None:
                    help="how long hypothesis may shrink each failing test's example (default: 30 s in dev and ci, "
                    "60 s in calibrate, 300 s in thorough); a failure found on a busy machine shrinks less in the "
                    "same time, so give more where the minimal example matters")
+    p.add_argument("--shrink-steps", type=_positive_count, default=None, metavar="N",
+                   help="at most N successful shrinks of each failing test's example (hypothesis's default 500): "
+                   "with the ci or calibrate profile the example shown is then the same however fast the machine")
     p.add_argument("--report", default=None, metavar="DIR",
                    help="report directory (default reports/<date>-<backend>); one that holds an earlier run is "
                    "refused unless --replace, one another run is writing to always")
@@ -53,6 +56,13 @@ def _positive_seconds(text: str) -> float:
     if not value > 0 or value == float("inf"):
         raise argparse.ArgumentTypeError(f"{text} s: must be more than 0 and finite")
     return value
+
+
+def _positive_count(text: str) -> int:
+    """argparse type: a whole number above 0 (anything else is a usage error, exit 2, naming the value)."""
+    if not text.isdigit() or int(text) == 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: a whole number, more than 0")
+    return int(text)
 
 
 def add_expectation_arguments(p: argparse.ArgumentParser) -> None:
@@ -212,6 +222,8 @@ def run_command(args: argparse.Namespace) -> int:
         pytest_args += ["--junitxml", args.junit]
     if args.shrink_seconds:
         pytest_args += ["--litmus-shrink-seconds", str(args.shrink_seconds)]
+    if args.shrink_steps:
+        pytest_args += ["--litmus-shrink-steps", str(args.shrink_steps)]
     if workers and workers != "0":
         pytest_args += ["-n", str(workers)]
     if args.expectations:
