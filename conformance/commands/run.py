@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from conformance.commands.backends import positive_seconds
 from conformance.versions import package_version
 from conformance.vocabulary import DEFAULT_BACKEND, FEATURES, PROBES, PROFILES
 
@@ -26,7 +27,7 @@ def add_subcommand(sub: Any) -> None:
     p.add_argument("--profile", choices=PROFILES, default="ci",
                    help="hypothesis profile: dev (quick), ci (derandomised, fixed seed), thorough (10x), "
                    "calibrate (1000 derandomised examples per test)")
-    p.add_argument("--shrink-seconds", type=_positive_seconds, default=None, metavar="S",
+    p.add_argument("--shrink-seconds", type=positive_seconds, default=None, metavar="S",
                    help="how long hypothesis may shrink each failing test's example (default: 30 s in dev and ci, "
                    "60 s in calibrate, 300 s in thorough); a failure found on a busy machine shrinks less in the "
                    "same time, so give more where the minimal example matters")
@@ -45,17 +46,6 @@ def add_subcommand(sub: Any) -> None:
     p.add_argument("--pytest-args", default="", help="extra arguments passed to pytest, as one string")
     add_expectation_arguments(p)
     p.set_defaults(func=run_command)
-
-
-def _positive_seconds(text: str) -> float:
-    """argparse type: a number of seconds above 0 (anything else is a usage error, exit 2, naming the value)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} s: a number of seconds, more than 0") from None
-    if not value > 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"{text} s: must be more than 0 and finite")
-    return value
 
 
 def _positive_count(text: str) -> int:
