@@ -16,7 +16,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from conformance.backends.defect_backend import (
+from conformance.backends.probes import primitives
+from conformance.backends.software.defect import (
     DefectBackend,
     OutputTransform,
     SceneTransform,
@@ -24,7 +25,6 @@ from conformance.backends.defect_backend import (
     edit_terms,
     with_colours,
 )
-from conformance.backends.probes import primitives
 from oracle.geometry import eye_geometry, eye_light
 from oracle.lighting import shade
 from oracle.matrices import matrix

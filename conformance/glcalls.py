@@ -1,7 +1,7 @@
 """One translation: Scene -> the ordered GL calls that set its state and draw its vertices.
 
 The list is plain data (``GLCall``: a function name and its arguments), so the same list is executed by the
-backends (conformance/backends/glrun.py maps each call onto PyOpenGL) and printed in the reports as a small
+backends (conformance/backends/desktop/glrun.py maps each call onto PyOpenGL) and printed in the reports as a small
 C function (``to_c``) or Python (``to_python``) that reproduces the scene on any GL.
 
 Only state that differs from GL's initial state is emitted, with one exception: ``glViewport`` is always

@@ -21,7 +21,8 @@ import numpy as np
 from conformance.capabilities import FULL, Capabilities, capabilities_of
 from conformance.expectations import NONE as NO_EXPECTATIONS
 from conformance.expectations import Deviation, Expectations
-from conformance.judge import (
+from conformance.verdict.known import recognise
+from conformance.verdict.scene import (
     Judgement,
     PixelJudgement,
     judge_image,
@@ -30,8 +31,7 @@ from conformance.judge import (
     pixel_ratio,
     verdict_of_probe_status,
 )
-from conformance.known import recognise
-from conformance.stream_judge import StreamJudgement, judge_stream
+from conformance.verdict.stream import StreamJudgement, judge_stream
 from conformance.vocabulary import STREAM_FEATURES, STREAM_PROBE, VERTEX_PROBES, Status
 from oracle.calls import CallStream, stream_to_json, to_c
 from oracle.scene import Scene
@@ -152,7 +152,7 @@ class Session:
         reason = capabilities.probe_reason(probe) or capabilities.scene_reason(scene, probe)
         if reason or self.backend is None or self.backend.describe().get("call_style") != "fixed":
             return scene, reason
-        from conformance.backends.gles1_fixed import fixed_scene
+        from conformance.backends.gles1.fixed import fixed_scene
 
         fixed = fixed_scene(scene)
         if fixed is None:

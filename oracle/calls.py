@@ -8,7 +8,7 @@ pointer: what they return is what the stream is judged on.
 
 Calls litmus does not model may appear (a trace holds glTexImage2D, glFogf, glutSwapBuffers' glXSwapBuffers
 ...): ``SIGNATURES`` lists the modelled ones, and ``stream_problems`` checks only those; the state machine
-(oracle/glstate.py) says which draws an unmodelled call leaves unjudged, and why.
+(oracle/glstate/machine.py) says which draws an unmodelled call leaves unjudged, and why.
 """
 
 from __future__ import annotations

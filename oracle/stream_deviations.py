@@ -14,7 +14,7 @@ these model deviations of the state machine around it, in one of four forms:
 - ``draws``: the vertices the backend draws instead, where it draws others than GL 2.1 says: for a draw of
   ``n`` vertices of a primitive, executed from a display list or not, the received vertices (by index, a
   vertex repeated where the backend repeats it) it draws, or None where it draws them as the spec says. The
-  stream judge runs the state machine with draws so made (``conformance.stream_judge``);
+  stream judge runs the state machine with draws so made (``conformance.verdict.stream``);
 - ``materials``: the material the backend holds at each draw where it holds another than GL 2.1's: draw
   ordinal -> (face, property) -> colour. The stream judge lights those draws with these values for the
   properties GL_COLOR_MATERIAL does not track then (the tracked ones follow the vertex colours).
@@ -28,8 +28,8 @@ from typing import Any
 
 from oracle.calls import SIGNATURES, Call, CallStream, enum_value
 from oracle.deviations import Color, Key, MesaMaterialState
-from oracle.glstate_state import GLState, initial_material
-from oracle.glstate_unmodelled import compiled
+from oracle.glstate.state import GLState, initial_material
+from oracle.glstate.unmodelled import compiled
 from oracle.scene import PRIMITIVES
 
 VERTEX_CALLS = frozenset({"glVertex2f", "glVertex3f", "glVertex4f", "glVertex2fv", "glVertex3fv", "glVertex4fv"})

@@ -1,7 +1,7 @@
 """Deliberately wrong implementations, each getting one part of the lighting equation wrong.
 
 They are the oracle with one defect each, written on the public defect API (a DefectBackend with a scene or
-output transform, conformance/backends/defect_backend.py), so the tests can check that the feature owning
+output transform, conformance/backends/software/defect.py), so the tests can check that the feature owning
 that part of the equation catches it. Use them with ``litmus run --backend tests.broken_backends:PhongInsteadOfBlinn``
 to see what failures look like. The whole catalogue, with owners: conformance/defects.py, docs/defects.md.
 """
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from conformance.backends.defect_backend import DefectBackend, edit_terms
+from conformance.backends.software.defect import DefectBackend, edit_terms
 from oracle.scene import Scene
 from oracle.shading import Shading, Terms
 

@@ -14,8 +14,8 @@ from conformance.backends.registry import BUILTINS
 # the worker imports this module before OpenGL: the environment of Mesa's GLES 1.1, fixed-point calls
 os.environ.update({**BUILTINS["egl-gles1-llvmpipe"].env, "LITMUS_GLES1_CALLS": "fixed"})
 
-from conformance.backends.gles1_fixed import ONE
-from conformance.backends.gles1_run import GLES1Backend
+from conformance.backends.gles1.fixed import ONE
+from conformance.backends.gles1.run import GLES1Backend
 from conformance.glcalls import GLCall
 
 

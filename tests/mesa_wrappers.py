@@ -27,8 +27,8 @@ class MesaAsIs:
     """Mesa unchanged: with Mesa's expectations, every deviation it has is known."""
 
     def __init__(self, name: str = "mesa-as-is"):
-        from conformance.backends.glrun import GLBackend
-        from conformance.backends.osmesa import OSMesaContext
+        from conformance.backends.desktop.glrun import GLBackend
+        from conformance.backends.desktop.osmesa import OSMesaContext
 
         self.name = name
         self.gl = GLBackend(OSMesaContext(name), name)

@@ -16,7 +16,7 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")  # before OpenGL is importe
 os.environ.setdefault("GALLIUM_DRIVER", "llvmpipe")
 
 from conformance.backends.base import ProbeResult
-from conformance.backends.oracle_backend import OracleBackend
+from conformance.backends.software.oracle import OracleBackend
 from oracle.scene import Scene
 
 SLOW_S = float(os.environ.get("LITMUS_TEST_SLOW_S", "0.2"))
@@ -29,8 +29,8 @@ class SlowMesa:
     delay_s = SLOW_S
 
     def __init__(self, name: str = "slow-mesa"):
-        from conformance.backends.glrun import GLBackend
-        from conformance.backends.osmesa import OSMesaContext
+        from conformance.backends.desktop.glrun import GLBackend
+        from conformance.backends.desktop.osmesa import OSMesaContext
 
         self.name = name
         self.gl = GLBackend(OSMesaContext(name), name)

@@ -19,10 +19,9 @@ LAYERS = (
     ("conformance.vocabulary", "conformance.versions", "conformance.capabilities"),
     ("conformance.glcalls", "conformance.strategies", "conformance.expectations", "conformance.backends",
      "conformance.trace", "conformance.stream_machine"),
-    ("conformance.judge", "conformance.stream_judge", "conformance.known", "conformance.feature_scenes",
-     "conformance.defects", "conformance.report"),
+    ("conformance.verdict", "conformance.feature_scenes", "conformance.defects", "conformance.report"),
     ("conformance.harness",),
-    ("conformance.plugin", "conformance.suite", "conformance.fixtures", "conformance.trace_check"),
+    ("conformance.plugin", "conformance.suite", "conformance.fixtures", "conformance.trace.check"),
     ("conformance.measure",),
     ("conformance.commands",),
 )
@@ -95,7 +94,7 @@ def layer_of(name: str) -> int:
 def test_graph_is_read_from_the_source(graph):
     # the test means nothing if it reads no edges: a few that must exist
     assert "oracle.scene" in graph["oracle.lighting"]
-    assert "conformance.vocabulary" in graph["conformance.judge"]
+    assert "conformance.vocabulary" in graph["conformance.verdict.scene"]
     assert "conformance.harness" in graph["conformance.plugin"]  # a lazy import, inside a fixture
     assert "numpy" in graph["oracle.lighting"]
 
@@ -128,7 +127,7 @@ def test_vocabulary_depends_on_nothing_of_litmus(graph):
 def test_report_imports_no_gl_no_judge_maths_and_no_plugin(graph):
     report = {name for name in graph if name.startswith("conformance.report")}
     reached = closure(graph, report)
-    forbidden = {"OpenGL", "conformance.judge", "conformance.plugin", "conformance.harness", "oracle.lighting",
+    forbidden = {"OpenGL", "conformance.verdict.scene", "conformance.plugin", "conformance.harness", "oracle.lighting",
                  "oracle.bounds", "oracle.tracked", "conformance.backends"}
     assert not reached & forbidden, f"the report reaches {sorted(reached & forbidden)}"
 

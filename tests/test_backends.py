@@ -17,7 +17,6 @@ from hypothesis import strategies as st
 
 from conformance.backends import BUILTINS, open_backend
 from conformance.backends.base import Backend, ProbeResult
-from conformance.backends.oracle_backend import OracleBackend
 from conformance.backends.probes import (
     feedback_plan,
     front_facing,
@@ -26,6 +25,7 @@ from conformance.backends.probes import (
     primitives,
     signed_area,
 )
+from conformance.backends.software.oracle import OracleBackend
 from oracle.geometry import eye_light, window_coordinates
 from oracle.lighting import shade
 from oracle.matrices import matrix
@@ -245,7 +245,7 @@ def test_oracle_backend_is_a_backend_and_runs_in_a_worker_too() -> None:
     scene = scenes()["spot_specular"]
     inproc = open_backend("oracle")
     assert isinstance(inproc, Backend)
-    with open_backend("conformance.backends.oracle_backend:OracleBackend", timeout_s=30) as isolated:
+    with open_backend("conformance.backends.software.oracle:OracleBackend", timeout_s=30) as isolated:
         a, b = inproc.point_probe([scene])[0], isolated.point_probe([scene])[0]
     assert a.status == b.status == "ok"
     np.testing.assert_array_equal(a.colors, b.colors)  # npy framing carries float64 exactly

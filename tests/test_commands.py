@@ -39,7 +39,7 @@ def test_the_litmus_command_finds_a_backend_module_in_the_current_directory(tmp_
     """As the README's broken-backend demo runs it: `litmus run --backend module:Class`, the module beside the
     caller (python -m finds it there; the installed console script must too, and so must its xdist workers)."""
     (tmp_path / "my_backend.py").write_text(
-        "from conformance.backends.oracle_backend import OracleBackend\n\n\n"
+        "from conformance.backends.software.oracle import OracleBackend\n\n\n"
         "class Mine(OracleBackend):\n    def __init__(self, name='mine'):\n        super().__init__(name)\n")
     litmus = shutil.which("litmus")
     assert litmus, "the litmus console script is installed"

@@ -12,10 +12,10 @@ from pathlib import Path
 import pytest
 
 from conformance.backends import open_backend, run_probe
-from conformance.backends.faulty import STREAM_FAULTS
+from conformance.backends.software.faulty import STREAM_FAULTS
 from conformance.expectations import load_expectations
-from conformance.judge import Status, judge_vertices, oracle_shading
-from conformance.stream_judge import judge_stream
+from conformance.verdict.scene import Status, judge_vertices, oracle_shading
+from conformance.verdict.stream import judge_stream
 from conformance.vocabulary import FEATURES, STREAM_PROBE
 from oracle.calls import stream_from_json
 from oracle.glstate import execute

@@ -1,9 +1,9 @@
 """Pixels under the depth test, judged against real Mesa (osmesa-llvmpipe) through the calls probe: a lit sphere
 of triangle strips (front and back faces overlap everywhere), two overlapping quads drawn in either order, depth
-and colour clears between draws; what the state machine says of the depth state (glstate_depth) and what Mesa
+and colour clears between draws; what the state machine says of the depth state (depth) and what Mesa
 says of the same calls (their errors and queries); the frame prediction's rules on hand-made frames.
 
-The calls probe's framebuffer objects carry a 24-bit depth renderbuffer (conformance/backends/glrun.py): without
+The calls probe's framebuffer objects carry a 24-bit depth renderbuffer (conformance/backends/desktop/glrun.py): without
 one, GL 2.1 4.1.6 says "it is as if the depth test always passes", and Mesa would draw in call order.
 """
 
@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 
 from conformance.backends import open_backend, run_probe
-from conformance.judge import expected_image
-from conformance.stream_judge import _frame_draw, judge_stream, judge_stream_pixels
+from conformance.verdict.scene import expected_image
+from conformance.verdict.stream import _frame_draw, judge_stream, judge_stream_pixels
 from conformance.vocabulary import STREAM_PROBE, Status
 from oracle.calls import Call, CallStream, call
 from oracle.examples import sphere as sphere_vertices

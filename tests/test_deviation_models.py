@@ -21,7 +21,7 @@ from hypothesis import HealthCheck, given, settings
 
 from conformance import strategies as S
 from conformance.backends import open_backend, run_probe
-from conformance.judge import judge_vertices
+from conformance.verdict.scene import judge_vertices
 from conformance.vocabulary import Status
 from oracle.bounds import GL_SPEC
 from oracle.deviations import DEVIATION_FLAGS, DEVIATIONS, check_deviations

@@ -18,7 +18,7 @@ from conformance.expectations import load_expectations
 from conformance.fixtures.catalogue import catalogue
 from conformance.fixtures.check import check_fixtures, compare_with_fresh, fresh_generation, obtained_path, write_set
 from conformance.fixtures.store import FixtureError, load_fixture, read_index, round_up, sha256
-from conformance.judge import expected_image, oracle_shading
+from conformance.verdict.scene import expected_image, oracle_shading
 
 ROOT = Path(__file__).resolve().parent.parent
 COMMITTED = ROOT / "fixtures"
@@ -90,7 +90,7 @@ def test_a_few_ulps_of_float64_oracle_difference_change_no_stored_byte(fresh, mo
     keeps every stored byte."""
     from dataclasses import replace
 
-    import conformance.judge as judge
+    import conformance.verdict.scene as judge
 
     real = judge.oracle_shading
 
@@ -303,7 +303,7 @@ def test_loader_names_the_file_for_a_missing_one(tmp_path: Path) -> None:
 def test_a_crashing_backend_is_a_verdict_for_litmus_and_for_the_reference_checker(tmp_path: Path) -> None:
     from dataclasses import replace
 
-    from conformance.backends import faulty
+    from conformance.backends.software import faulty
     from conformance.fixtures.catalogue import FixtureSpec
     from conformance.fixtures.store import generate_files
     from oracle.scene import Material, Materials
@@ -314,7 +314,7 @@ def test_a_crashing_backend_is_a_verdict_for_litmus_and_for_the_reference_checke
     fx = tmp_path / "fx"
     write_set(fx, generate_files(specs))
     report, observed = tmp_path / "report", tmp_path / "observed"
-    code = check_fixtures(fx, "conformance.backends.faulty:FaultyBackend", report, ("feedback", "point"),
+    code = check_fixtures(fx, "conformance.backends.software.faulty:FaultyBackend", report, ("feedback", "point"),
                           save_observed_dir=observed)
     assert code == 1
     verdicts = _litmus_verdicts(report)

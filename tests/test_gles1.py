@@ -15,13 +15,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from conformance.backends import open_backend
-from conformance.backends.gles1_calls import NotExpressible, translate
-from conformance.backends.gles1_fixed import NotFixed, fixed_scene, representable, to_fixed
+from conformance.backends.gles1.calls import NotExpressible, translate
+from conformance.backends.gles1.fixed import NotFixed, fixed_scene, representable, to_fixed
 from conformance.capabilities import GLES_11, capabilities_of
 from conformance.commands import main
 from conformance.feature_scenes import attenuation_position, diffuse, spot_exponent_direction
 from conformance.glcalls import GLCall, GLenum, state_calls
-from conformance.judge import judge_vertices
+from conformance.verdict.scene import judge_vertices
 from conformance.vocabulary import Status
 from oracle.scene import ColorMaterial, Light, LightModel, Scene, Vertices
 

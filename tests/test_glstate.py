@@ -22,7 +22,7 @@ from oracle.calls import Call, CallStream, read_stream, write_stream
 from oracle.calls import call as c
 from oracle.examples import lecture_scenes
 from oracle.glstate import Execution, execute, shade_draw
-from oracle.glstate_errors import ERROR_CODES, ERROR_NAMES
+from oracle.glstate.errors import ERROR_CODES, ERROR_NAMES
 from oracle.lighting import shade
 from oracle.matrices import matrix
 from oracle.scene import IDENTITY, ColorMaterial, Light, Material, Materials, Scene, Vertices
@@ -469,7 +469,7 @@ def test_capabilities_and_modes() -> None:
 
 
 # ----------------------------------------------------------------------------------------------------------
-# the depth buffer (glstate_depth: 4.1.6, 4.2)
+# the depth buffer (depth: 4.1.6, 4.2)
 
 DEPTH = c("glEnable", "GL_DEPTH_TEST")
 CLEAR = c("glClear", "GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT")

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from conformance.backends.base import ProbeResult
-from conformance.judge import FLOOR, Status, judge_vertices, oracle_shading
+from conformance.verdict.scene import FLOOR, Status, judge_vertices, oracle_shading
 from oracle.examples import translation
 from oracle.scene import Light, LightModel, Material, Materials, Scene, Vertices
 

@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from conformance.backends import run_probe
-from conformance.backends.defect_backend import DefectBackend, edit_terms
-from conformance.backends.oracle_backend import OracleBackend
+from conformance.backends.software.defect import DefectBackend, edit_terms
+from conformance.backends.software.oracle import OracleBackend
 from conformance.defects import DEFECTS
 from conformance.feature_scenes import VIEW
 from conformance.vocabulary import FEATURES, STREAM_FEATURES

@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 
 from conformance.backends.base import BackendUnavailable
+from conformance.backends.isolation.worker import WorkerBackend
 from conformance.backends.registry import BackendSpec
-from conformance.backends.worker import WorkerBackend
 from conformance.commands import build_parser, main
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -69,7 +69,7 @@ def workers_of(pid: int) -> list[int]:
             cmdline = (stat.parent / "cmdline").read_bytes()
         except (OSError, IndexError, ValueError):
             continue
-        if ppid == pid and b"conformance.backends.worker" in cmdline:
+        if ppid == pid and b"conformance.backends.isolation.worker" in cmdline:
             out.append(int(stat.parent.name))
     return out
 

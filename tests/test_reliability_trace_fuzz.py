@@ -30,8 +30,15 @@ import pytest
 
 from conformance.trace import programs
 from oracle.calls import CallStream, call, stream_from_json
-from oracle.glstate import MAX_EXECUTED_CALLS, MAX_LIST_NESTING, MAX_STREAM_CALLS, Machine, execute, executed_calls
-from oracle.glstate_state import GLState
+from oracle.glstate import (
+    MAX_EXECUTED_CALLS,
+    MAX_LIST_NESTING,
+    MAX_STREAM_CALLS,
+    Machine,
+    execute,
+    executed_calls,
+)
+from oracle.glstate.state import GLState
 
 ROOT = Path(__file__).resolve().parents[1]
 HOSTILE = ROOT / "tests" / "hostile_programs"

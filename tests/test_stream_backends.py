@@ -8,10 +8,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conformance.backends import faulty as F
 from conformance.backends import open_backend, run_probe
 from conformance.backends.base import ProbeResult
-from conformance.backends.oracle_backend import OracleBackend
+from conformance.backends.isolation.wire import decode_result, decode_stream, encode_result, encode_stream
+from conformance.backends.software import faulty as F
+from conformance.backends.software.oracle import OracleBackend
 from conformance.backends.stream_feedback import (
     draws_of,
     feedback_floats,
@@ -21,7 +22,6 @@ from conformance.backends.stream_feedback import (
     tag,
     untag,
 )
-from conformance.backends.wire import decode_result, decode_stream, encode_result, encode_stream
 from conformance.vocabulary import STREAM_PROBE
 from oracle.calls import Call, CallStream, call
 from tests.load_limits import fresh_worker_limit
@@ -186,7 +186,7 @@ def test_a_crash_inside_a_stream_is_a_verdict_for_that_stream_only() -> None:
     def shiny(value: float) -> CallStream:
         return stream(*LIT, call("glMaterialf", "GL_FRONT", "GL_SHININESS", value), *triangle())
 
-    faulty = "conformance.backends.faulty:FaultyBackend"
+    faulty = "conformance.backends.software.faulty:FaultyBackend"
     with open_backend(faulty, timeout_s=fresh_worker_limit(faulty, "calls", [shiny(1.0)])) as backend:
         results = backend.calls([shiny(1.0), shiny(F.SEGFAULT), shiny(2.0), shiny(F.HANG), shiny(3.0)])
     assert [r.status for r in results] == ["ok", "crash", "ok", "timeout", "ok"]

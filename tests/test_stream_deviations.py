@@ -8,8 +8,8 @@ import pytest
 
 from conformance.backends import open_backend, run_probe
 from conformance.expectations import load_expectations
-from conformance.judge import Status
-from conformance.stream_judge import judge_stream
+from conformance.verdict.scene import Status
+from conformance.verdict.stream import judge_stream
 from conformance.vocabulary import STREAM_PROBE
 from oracle.calls import CallStream, call, stream_from_json
 from oracle.glstate import Machine, execute

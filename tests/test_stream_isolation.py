@@ -1,6 +1,6 @@
 """Streams run one after another in one GL context are isolated: a probe stream run after a stream that leaves
 state behind gives exactly what it gives alone in a fresh worker, and the oracle's state machine passes it. Real
-Mesa (osmesa-llvmpipe) throughout; the isolation is conformance/backends/stream_run.py's ``isolate``.
+Mesa (osmesa-llvmpipe) throughout; the isolation is conformance/backends/desktop/stream_run.py's ``isolate``.
 
 The leaks found (each failed here before ``isolate``): a glMaterial after the last glVertex of a glBegin/glEnd
 with lighting off stays buffered in Mesa's vbo through glPopAttrib and lands in the next stream's material; a
@@ -23,7 +23,7 @@ import pytest
 
 from conformance.backends import open_backend
 from conformance.backends.base import ProbeResult
-from conformance.stream_judge import judge_stream
+from conformance.verdict.stream import judge_stream
 from conformance.vocabulary import Status
 from oracle.calls import Call, CallStream, call
 from oracle.glstate import execute
@@ -132,8 +132,8 @@ class _Streams:
     def __init__(self, name: str = "isolation") -> None:
         os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")  # before OpenGL is imported (only in the worker)
         os.environ.setdefault("GALLIUM_DRIVER", "llvmpipe")
-        from conformance.backends.glrun import GLBackend
-        from conformance.backends.osmesa import OSMesaContext
+        from conformance.backends.desktop.glrun import GLBackend
+        from conformance.backends.desktop.osmesa import OSMesaContext
 
         self.name = name
         self.gl = GLBackend(OSMesaContext(name), name)
@@ -158,7 +158,7 @@ class CutShort(_Streams):
     """The calls probe with an executor that raises (as a bug in litmus would) when it reaches a glFinish."""
 
     def calls(self, streams: Sequence[CallStream], size: tuple[int, int] | None = None) -> list[ProbeResult]:
-        from conformance.backends.stream_run import StreamExecutor, run_streams
+        from conformance.backends.desktop.stream_run import StreamExecutor, run_streams
 
         class RaisesAtGlFinish(StreamExecutor):
             def execute(self, k: int, c: Call) -> None:
@@ -173,7 +173,7 @@ class NoReset(_Streams):
     """The calls probe with the explicit reset disabled, so that a leak can only be repaired by a fresh context."""
 
     def calls(self, streams: Sequence[CallStream], size: tuple[int, int] | None = None) -> list[ProbeResult]:
-        from conformance.backends import stream_run
+        from conformance.backends.desktop import stream_run
 
         stream_run.reset_state = lambda backend: None
         return stream_run.run_streams(self.gl, streams, size)

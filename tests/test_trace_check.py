@@ -19,8 +19,8 @@ from conformance.commands import main
 from conformance.expectations import NONE
 from conformance.harness import Session
 from conformance.trace import dump, frames
+from conformance.trace.check import TraceRun
 from conformance.trace.draws import frame_draws, summary
-from conformance.trace_check import TraceRun
 from conformance.vocabulary import VERTEX_PROBES
 from oracle.calls import Call, CallStream, call
 from oracle.glstate import execute

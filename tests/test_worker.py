@@ -10,16 +10,16 @@ import numpy as np
 import pytest
 
 from conformance.backends import BackendUnavailable, open_backend
-from conformance.backends import faulty as F
 from conformance.backends.base import ProbeResult
+from conformance.backends.isolation.wire import WireError, decode_result, encode_result, read_message, write_message
+from conformance.backends.isolation.worker import WorkerBackend
 from conformance.backends.registry import BackendSpec
-from conformance.backends.wire import WireError, decode_result, encode_result, read_message, write_message
-from conformance.backends.worker import WorkerBackend
+from conformance.backends.software import faulty as F
 from oracle.lighting import shade
 from oracle.scene import Light, Material, Materials, Scene, Vertices
 from tests.load_limits import fresh_worker_limit
 
-FAULTY = "conformance.backends.faulty:FaultyBackend"
+FAULTY = "conformance.backends.software.faulty:FaultyBackend"
 TRI = Vertices([[0, 0, 0, 1], [0.5, 0, 0, 1], [0, 0.5, 0, 1]], [[0, 0, 1], [0, 0.6, 0.8], [0.6, 0, 0.8]])
 
 
@@ -74,11 +74,11 @@ def test_softpipe_feedback_crash_or_hang_is_a_verdict_and_the_run_continues() ->
 def test_unavailable_backends_say_why() -> None:
     with pytest.raises(BackendUnavailable, match="cannot import no_such_module:Thing"):
         open_backend("no_such_module:Thing")
-    egl = BackendSpec("egl-nowhere", "conformance.backends.egl:EGLContext",
+    egl = BackendSpec("egl-nowhere", "conformance.backends.desktop.egl:EGLContext",
                       {"PYOPENGL_PLATFORM": "egl", "EGL_PLATFORM": "no-such-platform"})
     with pytest.raises(BackendUnavailable, match=r"eglInitialize failed: EGL_NOT_INITIALIZED"):
         WorkerBackend(egl, timeout_s=10)
-    broken_driver = BackendSpec("osmesa-nodriver", "conformance.backends.osmesa:OSMesaContext",
+    broken_driver = BackendSpec("osmesa-nodriver", "conformance.backends.desktop.osmesa:OSMesaContext",
                                 {"PYOPENGL_PLATFORM": "osmesa", "GALLIUM_DRIVER": "no-such-driver"})
     with pytest.raises(BackendUnavailable, match=r"did not start|no context"):  # Mesa 22.3.6 segfaults here
         WorkerBackend(broken_driver, timeout_s=10)
@@ -120,7 +120,7 @@ def test_del_raises_nothing_once_module_globals_are_gone(monkeypatch: pytest.Mon
     a script never closed meets ``contextlib`` and ``os`` as None in ``__del__``; an object whose constructor
     raised before it had a process has no ``_proc``. Neither may raise (Python would print "Exception ignored in
     WorkerBackend.__del__" with an AttributeError); the worker dies with its parent in any case."""
-    import conformance.backends.worker as worker_module
+    import conformance.backends.isolation.worker as worker_module
 
     backend = open_backend(FAULTY, timeout_s=600)
     try:

@@ -27,13 +27,13 @@ def open_backend(name_or_spec: str = DEFAULT_BACKEND, *, timeout_s: float = 60.0
     """
     spec = resolve(name_or_spec)
     if isolated if isolated is not None else spec.isolated:
-        from conformance.backends.worker import WorkerBackend
+        from conformance.backends.isolation.worker import WorkerBackend
 
         return WorkerBackend(spec, timeout_s=timeout_s)
     if spec.env:
         raise ValueError(f"backend {spec.name!r} needs its own environment ({', '.join(spec.env)}): "
                          "it can only run in a worker")
-    from conformance.backends.worker import build
+    from conformance.backends.isolation.worker import build
 
     return build(spec.target, spec.name)
 

@@ -32,7 +32,7 @@ class ProbeResult:
     belongs to (0-based, in execution order) and ``vertex_index`` its ordinal inside its glBegin/glEnd or its
     array element (-1: a vertex clipping made); ``image``/``image_float`` when a size was given; ``gl_errors``
     call by call (the status stays "ok": a stream may err on purpose); ``state``: ``draws``, ``queries``,
-    ``error_reads``, ``skipped`` (see conformance/backends/stream_run.py).
+    ``error_reads``, ``skipped`` (see conformance/backends/desktop/stream_run.py).
     """
 
     status: str

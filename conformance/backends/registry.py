@@ -31,24 +31,24 @@ def _mesa_egl(driver: str) -> dict[str, str]:
 
 
 BUILTINS: dict[str, BackendSpec] = {
-    "osmesa-llvmpipe": BackendSpec("osmesa-llvmpipe", "conformance.backends.osmesa:OSMesaContext",
+    "osmesa-llvmpipe": BackendSpec("osmesa-llvmpipe", "conformance.backends.desktop.osmesa:OSMesaContext",
                                    {"PYOPENGL_PLATFORM": "osmesa", "GALLIUM_DRIVER": "llvmpipe"},
                                    "Mesa OSMesa, llvmpipe (LLVM JIT) driver; the default"),
-    "osmesa-softpipe": BackendSpec("osmesa-softpipe", "conformance.backends.osmesa:OSMesaContext",
+    "osmesa-softpipe": BackendSpec("osmesa-softpipe", "conformance.backends.desktop.osmesa:OSMesaContext",
                                    {"PYOPENGL_PLATFORM": "osmesa", "GALLIUM_DRIVER": "softpipe"},
                                    "Mesa OSMesa, softpipe (interpreted reference) driver"),
-    "egl-llvmpipe": BackendSpec("egl-llvmpipe", "conformance.backends.egl:EGLContext", _mesa_egl("llvmpipe"),
+    "egl-llvmpipe": BackendSpec("egl-llvmpipe", "conformance.backends.desktop.egl:EGLContext", _mesa_egl("llvmpipe"),
                                 "EGL surfaceless pbuffer, Mesa llvmpipe"),
-    "egl-softpipe": BackendSpec("egl-softpipe", "conformance.backends.egl:EGLContext", _mesa_egl("softpipe"),
+    "egl-softpipe": BackendSpec("egl-softpipe", "conformance.backends.desktop.egl:EGLContext", _mesa_egl("softpipe"),
                                 "EGL surfaceless pbuffer, Mesa softpipe"),
-    "egl": BackendSpec("egl", "conformance.backends.egl:EGLContext",
+    "egl": BackendSpec("egl", "conformance.backends.desktop.egl:EGLContext",
                        {"PYOPENGL_PLATFORM": "egl", "EGL_PLATFORM": "surfaceless"},
                        "EGL's default device: a vendor driver where one is installed, else Mesa"),
-    "egl-gles1-llvmpipe": BackendSpec("egl-gles1-llvmpipe", "conformance.backends.gles1_run:GLES1Backend",
+    "egl-gles1-llvmpipe": BackendSpec("egl-gles1-llvmpipe", "conformance.backends.gles1.run:GLES1Backend",
                                       _mesa_egl("llvmpipe"), "OpenGL ES 1.1 (EGL surfaceless), Mesa llvmpipe"),
-    "egl-gles1-softpipe": BackendSpec("egl-gles1-softpipe", "conformance.backends.gles1_run:GLES1Backend",
+    "egl-gles1-softpipe": BackendSpec("egl-gles1-softpipe", "conformance.backends.gles1.run:GLES1Backend",
                                       _mesa_egl("softpipe"), "OpenGL ES 1.1 (EGL surfaceless), Mesa softpipe"),
-    "oracle": BackendSpec("oracle", "conformance.backends.oracle_backend:OracleBackend", {},
+    "oracle": BackendSpec("oracle", "conformance.backends.software.oracle:OracleBackend", {},
                           "litmus's own float64 oracle as a backend (the suite's sanity check)", isolated=False),
 }
 
@@ -68,7 +68,7 @@ def resolve(name_or_spec: str) -> BackendSpec:
     eps = entry_point_specs()
     if name_or_spec in eps:
         return eps[name_or_spec]
-    from conformance.backends.gles1_spec import TARGET, is_gles1_spec, parse_spec
+    from conformance.backends.gles1.spec import TARGET, is_gles1_spec, parse_spec
 
     if is_gles1_spec(name_or_spec):  # any GLES 1.1 implementation's own libraries: egl-gles1:egl=...,gles=...
         return BackendSpec(name_or_spec, TARGET, *parse_spec(name_or_spec))

@@ -92,7 +92,7 @@ def _vertices_of(c: Call) -> int:
 def check_stream(stream: CallStream) -> None:
     """StreamLimitError (a ValueError: the worker answers it as a result with status "error" and its one-line
     message) for a stream the calls probe must not run: one beyond the oracle's limits
-    (``oracle.glstate.check_limits``: more than MAX_STREAM_CALLS calls, or display lists that would have it
+    (``oracle.glstate.machine.check_limits``: more than MAX_STREAM_CALLS calls, or display lists that would have it
     execute more than MAX_EXECUTED_CALLS, counted without expanding them), as ``litmus probe`` refuses it
     before anything runs. A list bomb (list k calls list k + 1 twice, 64 deep) sent straight to a backend is
     refused here, in the time it takes to read its calls, before GL or ``stream_counts`` could spend 2^64 runs

@@ -87,9 +87,9 @@ def _cmd_backends(args: argparse.Namespace) -> int:
 
 
 def _cmd_probe(args: argparse.Namespace) -> int:
-    from conformance.backends.oracle_backend import OracleBackend
+    from conformance.backends.isolation.worker import checked_results
     from conformance.backends.probes import feedback_calls, image_calls, image_size, point_calls
-    from conformance.backends.worker import checked_results
+    from conformance.backends.software.oracle import OracleBackend
     from conformance.commands.json_out import write_json
     from conformance.commands.scene_input import load_input_file
     from conformance.glcalls import to_c
@@ -160,16 +160,16 @@ def _run_one(backend: Any, probe: str, item: Any, opts: dict[str, Any], checked:
 
 
 def probe_verdict(scene: Any, probe: str, result: Any, expected: Any) -> tuple[Any, str]:
-    """The verdict ``litmus run`` gives this result (conformance.judge), and what is wrong, if anything.
+    """The verdict ``litmus run`` gives this result (conformance.verdict.scene), and what is wrong, if anything.
 
     A scene outside GL's ranges (the gl_errors feature's) must raise exactly the errors GL 2.1 requires (the
     oracle's, which emulates them) and then light as the scene with those calls rejected.
     """
     from dataclasses import replace
 
-    from conformance.backends.oracle_backend import emulate_errors
     from conformance.backends.probes import feedback_calls, image_calls, point_calls
-    from conformance.judge import judge_image, judge_vertices
+    from conformance.backends.software.oracle import emulate_errors
+    from conformance.verdict.scene import judge_image, judge_vertices
     from conformance.vocabulary import Status
     from oracle.gl_ranges import gl_range_problems
 
@@ -195,10 +195,10 @@ def probe_verdict(scene: Any, probe: str, result: Any, expected: Any) -> tuple[A
 
 def _probe_stream(stream: Any, args: argparse.Namespace) -> int:
     """The calls probe on the backend, judged against the oracle's state machine (exit 1 on a failure)."""
-    from conformance.backends.worker import checked_results
+    from conformance.backends.isolation.worker import checked_results
     from conformance.commands.json_out import write_json
     from conformance.harness import stream_image_size
-    from conformance.stream_judge import judge_stream
+    from conformance.verdict.stream import judge_stream
     from conformance.vocabulary import STREAM_PROBE, Status
     from oracle.calls import to_c
     from oracle.glstate import execute

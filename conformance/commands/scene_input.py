@@ -141,7 +141,11 @@ def load_input_file(path: str, *, gl_ranges: bool = True) -> Scene | CallStream:
     if "meta" in data and not isinstance(data["meta"], dict):  # oracle/calls.py would fail on dict() of it
         raise InputError(path, "invalid call stream", [f"meta = {quote(data['meta'], QUOTE_CHARS)}: must be a JSON "
                                                        "object (free-form, kept)"])
-    from oracle.glstate import MAX_STREAM_CALLS, StreamLimitError, check_limits  # streams only: scenes need none
+    from oracle.glstate import (  # streams only: scenes need none
+        MAX_STREAM_CALLS,
+        StreamLimitError,
+        check_limits,
+    )
 
     calls = data.get("calls")
     if isinstance(calls, list) and len(calls) > MAX_STREAM_CALLS:  # before a Call is made of any of them

@@ -1,4 +1,4 @@
-"""``litmus trace``: judge traced programs end to end (conformance/trace_check.py, docs/traces.md)."""
+"""``litmus trace``: judge traced programs end to end (conformance/trace/check.py, docs/traces.md)."""
 
 from __future__ import annotations
 
@@ -40,7 +40,7 @@ def add_subcommand(sub: Any) -> None:
 
 def trace_command(args: argparse.Namespace) -> int:
     from conformance.commands.run import expectations_of_args
-    from conformance.trace_check import check_traces
+    from conformance.trace.check import check_traces
 
     expectations, problem = expectations_of_args(args)
     if not problem and not 0 < args.trace_timeout <= MAX_TRACE_TIMEOUT_S:  # also refuses nan

@@ -37,7 +37,7 @@ def _setup(n_lights: int, n_vertices: int, backend: str):  # -> (draw(lit) -> se
     from OpenGL import GL
     from OpenGL.raw.GL.VERSION import GL_1_1 as raw11
 
-    from conformance.backends.glrun import Executor
+    from conformance.backends.desktop.glrun import Executor
     from conformance.glcalls import array_setup_calls, state_calls
     from conformance.measure.workloads import benchmark_scene
 

@@ -13,10 +13,10 @@ from collections.abc import Sequence
 from typing import Any
 
 from conformance.backends.base import run_probe
-from conformance.judge import judge_image, judge_vertices, oracle_shading
 from conformance.measure.method_accuracy import INPUT_REGIONS, draw_scenes
 from conformance.measure.methods import GLMethod
 from conformance.measure.tessellation import front_half
+from conformance.verdict.scene import judge_image, judge_vertices, oracle_shading
 from oracle.examples import lecture_scenes
 from oracle.scene import Scene
 

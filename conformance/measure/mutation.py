@@ -26,8 +26,8 @@ from hypothesis import strategies as st
 from conformance.defects import DEFECTS, Defect, owned_by
 from conformance.feature_scenes import FEATURE_STRATEGIES, SPLIT_STRATEGIES, shaded_triangles
 from conformance.harness import Check, Session
-from conformance.judge import judge_image, judge_vertices, oracle_shading
 from conformance.strategies import REGIONS
+from conformance.verdict.scene import judge_image, judge_vertices, oracle_shading
 from conformance.vocabulary import PROBES, VERTEX_PROBES, Status
 from oracle.scene import Scene
 

@@ -89,7 +89,7 @@ def jsonable(x: Any) -> Any:
 def _image_accuracy(gl: GLMethod, size: int = 64) -> dict[str, Any]:
     """The image probe's pixel error against the oracle's expected image (the pixel judge's interior pixels)
     over the lecture's lit spheres (front halves): its accuracy is quantisation and interpolation."""
-    from conformance.judge import expected_image
+    from conformance.verdict.scene import expected_image
     from oracle.examples import lecture_scenes
 
     scenes = [tessellation.front_half(s, size) for name, s in lecture_scenes().items() if name != "unlit_disk"]

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from conformance.backends.base import run_probe
-from conformance.judge import judge_vertices
+from conformance.verdict.scene import judge_vertices
 from conformance.vocabulary import Status
 from oracle.scene import Scene
 from oracle.scene_json import scene_from_json, scene_to_json

@@ -194,7 +194,7 @@ def ambiguity(cases: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return sorted(reasons.values(), key=lambda e: -e["cases"])
 
 
-_SIGNAL = re.compile(r"killed by (SIG[A-Z0-9]+)|exit(?:ed with)? status (-?\d+)")  # conformance/backends/worker.py
+_SIGNAL = re.compile(r"killed by (SIG[A-Z0-9]+)|exit(?:ed with)? status (-?\d+)")  # isolation/worker.py
 
 
 def problem(case: dict[str, Any]) -> dict[str, str]:

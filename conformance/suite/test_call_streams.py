@@ -1,8 +1,8 @@
 """GL is a state machine: random call streams in the orders real programs use, judged call by call.
 
 Each test runs hypothesis's stateful testing (conformance/stream_machine.py) with one feature's rules: the
-stream it writes runs on the backend ("calls" probe) and on the oracle's state machine (oracle/glstate.py),
-and every draw, query and GL error is compared (conformance/stream_judge.py). A failure shrinks to the
+stream it writes runs on the backend ("calls" probe) and on the oracle's state machine (oracle/glstate/machine.py),
+and every draw, query and GL error is compared (conformance/verdict/stream.py). A failure shrinks to the
 fewest calls that still fail, printed as C.
 """
 

@@ -7,7 +7,7 @@ area, flat shading's provoking vertex, and a small rasteriser for the image prob
 perspective-correct interpolation; edge pixels are not modelled exactly, as the judges look at interior
 pixels only). Pure Python: it also shows that a third-party backend needs no GL at all.
 
-Its calls probe runs the stream on the oracle's state machine (``oracle.glstate.execute``) and answers what
+Its calls probe runs the stream on the oracle's state machine (``oracle.glstate.machine.execute``) and answers what
 stream_run.py reads from a GL: each draw's feedback (the draw's own shading, faces by window-space area,
 culling, flat shading; no clipping), the queries' values, the errors where the probe reads them.
 """
@@ -38,7 +38,7 @@ from conformance.glcalls import ENUMS, GLenum
 from conformance.vocabulary import STREAM_PROBE
 from oracle.calls import CallStream
 from oracle.geometry import eye_light, window_coordinates
-from oracle.glstate import Draw, Execution, execute, shade_draw
+from oracle.glstate.machine import Draw, Execution, execute, shade_draw
 from oracle.lighting import shade
 from oracle.matrices import matrix
 from oracle.scene import MAX_LIGHTS, WHITE, Light, Material, Materials, Scene, Vertices, effective_material

@@ -1,6 +1,6 @@
 """Backends in child processes: a crash, a hang or a lost context is a verdict on one scene, not on litmus.
 
-Parent side: ``WorkerBackend`` starts ``python -m conformance.backends.worker`` with the backend's
+Parent side: ``WorkerBackend`` starts ``python -m conformance.backends.isolation.worker`` with the backend's
 environment (PYOPENGL_PLATFORM, GALLIUM_DRIVER, EGL_PLATFORM, ...) already set, so the child imports OpenGL
 under it. Requests and results travel over two pipes (wire.py: JSON headers + .npy arrays); the child's
 stdout and stderr go to a file whose tail is quoted when it dies.
@@ -31,8 +31,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from conformance.backends.base import PROBE_METHODS, BackendUnavailable, ProbeResult, run_probe
-from conformance.backends.registry import BackendSpec
-from conformance.backends.wire import (
+from conformance.backends.isolation.wire import (
     WireError,
     WireTimeout,
     decode_result,
@@ -44,6 +43,7 @@ from conformance.backends.wire import (
     read_message,
     write_message,
 )
+from conformance.backends.registry import BackendSpec
 from conformance.vocabulary import STREAM_PROBE
 from oracle.calls import CallStream
 from oracle.scene import Scene
@@ -85,7 +85,7 @@ class WorkerBackend:
         from_child_r, from_child_w = os.pipe()
         self._log = tempfile.TemporaryFile()  # noqa: SIM115 - lives as long as the worker
         env = {**os.environ, **self.spec.env}
-        cmd = [sys.executable, "-m", "conformance.backends.worker", "--target", self.spec.target,
+        cmd = [sys.executable, "-m", "conformance.backends.isolation.worker", "--target", self.spec.target,
                "--name", self.spec.name, "--fds", f"{to_child_r},{from_child_w}", "--parent", str(os.getpid())]
         self._proc = subprocess.Popen(cmd, env=env, pass_fds=(to_child_r, from_child_w), stdin=subprocess.DEVNULL,
                                       stdout=self._log, stderr=self._log, start_new_session=True)
@@ -332,7 +332,7 @@ def build(target: str, name: str) -> Any:
     obj = cls(name=name) if "name" in params else cls()
     if hasattr(obj, "feedback"):
         return obj
-    from conformance.backends.glrun import GLBackend  # only now: the context has loaded its platform
+    from conformance.backends.desktop.glrun import GLBackend  # only now: the context has loaded its platform
 
     return GLBackend(obj, name)
 

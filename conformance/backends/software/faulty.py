@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from conformance.backends.base import ProbeResult
-from conformance.backends.oracle_backend import OracleBackend
+from conformance.backends.software.oracle import OracleBackend
 from oracle.calls import Call, CallStream, enum_value
 from oracle.scene import Scene
 
@@ -91,8 +91,8 @@ class FaultyBackend(OracleBackend):
 # ----------------------------------------------------------------------------------------------------------
 # Order bugs in a real GL's call-stream executor
 
-STREAM_FAULTS = {"faulty-material-in-begin-end": "conformance.backends.faulty:MaterialInBeginEnd",
-                 "faulty-color-material-order": "conformance.backends.faulty:ColorMaterialOrder"}
+STREAM_FAULTS = {"faulty-material-in-begin-end": "conformance.backends.software.faulty:MaterialInBeginEnd",
+                 "faulty-color-material-order": "conformance.backends.software.faulty:ColorMaterialOrder"}
 """Name -> the spec that opens each (``open_backend(spec)``)."""
 
 COLOR_CALLS = ("glColor3f", "glColor4f", "glColor3fv", "glColor4fv", "glColor3ub", "glColor4ub")
@@ -106,8 +106,8 @@ class _FaultyStreams:
     def __init__(self, name: str = "") -> None:
         os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")  # before OpenGL is imported (only in the worker)
         os.environ.setdefault("GALLIUM_DRIVER", "llvmpipe")
-        from conformance.backends.glrun import GLBackend
-        from conformance.backends.osmesa import OSMesaContext
+        from conformance.backends.desktop.glrun import GLBackend
+        from conformance.backends.desktop.osmesa import OSMesaContext
 
         self.name = name or self.default_name
         self.gl = GLBackend(OSMesaContext(self.name), self.name)
@@ -131,7 +131,7 @@ class _FaultyStreams:
         return self.gl.image(scenes, size)
 
     def calls(self, streams: Sequence[CallStream], size: tuple[int, int] | None = None) -> list[ProbeResult]:
-        from conformance.backends.stream_run import run_streams
+        from conformance.backends.desktop.stream_run import run_streams
 
         return run_streams(self.gl, streams, size, self.executor())
 
@@ -145,7 +145,7 @@ class MaterialInBeginEnd(_FaultyStreams):
     default_name = "faulty-material-in-begin-end"
 
     def executor(self) -> type:
-        from conformance.backends.stream_run import StreamExecutor
+        from conformance.backends.desktop.stream_run import StreamExecutor
 
         class DropsMaterialInBeginEnd(StreamExecutor):
             def execute(self, k: int, c: Call) -> None:
@@ -174,8 +174,8 @@ class ColorMaterialOrder(_FaultyStreams):
     def executor(self) -> type:
         from OpenGL import GL
 
-        from conformance.backends.gl_errors import error_names
-        from conformance.backends.stream_run import StreamExecutor
+        from conformance.backends.desktop.gl_errors import error_names
+        from conformance.backends.desktop.stream_run import StreamExecutor
 
         cap = enum_value("GL_COLOR_MATERIAL")
 

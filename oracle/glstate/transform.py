@@ -11,8 +11,8 @@ from collections.abc import Callable
 import numpy as np
 
 from oracle.calls import Call
-from oracle.glstate_core import MachineBase
-from oracle.glstate_matrices import (
+from oracle.glstate.core import MachineBase
+from oracle.glstate.matrix import (
     MatrixStack,
     frustum,
     frustum_problem,
@@ -22,7 +22,7 @@ from oracle.glstate_matrices import (
     scale,
     translate,
 )
-from oracle.glstate_params import to_float32
+from oracle.glstate.params import to_float32
 
 MATRIX_MODES = {0x1700: "modelview", 0x1701: "projection", 0x1702: "texture"}
 

@@ -1,8 +1,8 @@
 """The machine's common part: its state and outputs, how a call records an error, and the bookkeeping every
 command shares (provenance, undefined values, the draw being specified between glBegin and glEnd).
 
-The commands themselves are in the modules that subclass ``MachineBase`` (glstate_transform, glstate_lighting,
-glstate_queries, glstate_drawing); ``oracle.glstate`` puts them together.
+The commands themselves are in the modules that subclass ``MachineBase`` (transform, light,
+get, draw); ``oracle.glstate.machine`` puts them together.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 
 from oracle.calls import Call, enum_arg, enum_value
-from oracle.glstate_state import GLState
-from oracle.glstate_types import Draw, GLError, Query
+from oracle.glstate.state import GLState
+from oracle.glstate.types import Draw, GLError, Query
 
 NAN4 = (float("nan"),) * 4
 

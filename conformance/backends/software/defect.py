@@ -12,7 +12,7 @@ colours at hand. Only the lighting is wrong: the window coordinates, the faces a
 GL's. Write one by passing functions or by subclassing and overriding the two public methods::
 
     from dataclasses import replace
-    from conformance.backends.defect_backend import DefectBackend
+    from conformance.backends.software.defect import DefectBackend
 
     class NoEmission(DefectBackend):
         defect = "material emission left out"
@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from conformance.backends.oracle_backend import OracleBackend, emulate_errors, oracle_state
+from conformance.backends.software.oracle import OracleBackend, emulate_errors, oracle_state
 from oracle.lighting import shade
 from oracle.scene import MAX_LIGHTS, Scene
 from oracle.shading import FaceShading, Shading, Terms

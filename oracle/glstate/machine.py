@@ -3,11 +3,11 @@
 it was lit under, every query with the value GL must return, and every error GL must record.
 
 The rules, each with its section of the GL 2.1 specification, live with the commands they govern:
-``glstate_transform`` (2.11: matrices, stacks, viewport), ``glstate_lighting`` (2.7 and 2.14: current
-colour and normal, lights, light model, materials, colour material), ``glstate_enables`` (glEnable and
-the modes), ``glstate_depth`` (4.1.6, 4.2: the depth test, buffer clears, frame boundaries),
-``glstate_drawing`` (2.6 Begin/End, 2.8 vertex arrays), ``glstate_queries`` (6.1, 2.5 glGetError),
-``glstate_errors`` (2.5: the error flags), ``glstate_unmodelled`` (calls and capabilities litmus does not
+``transform`` (2.11: matrices, stacks, viewport), ``light`` (2.7 and 2.14: current
+colour and normal, lights, light model, materials, colour material), ``enable`` (glEnable and
+the modes), ``depth`` (4.1.6, 4.2: the depth test, buffer clears, frame boundaries),
+``draw`` (2.6 Begin/End, 2.8 vertex arrays), ``get`` (6.1, 2.5 glGetError),
+``errors`` (2.5: the error flags), ``unmodelled`` (calls and capabilities litmus does not
 model). This module dispatches the calls and holds what governs them all:
 
 * 2.5: an erroneous call records its error and changes nothing else;
@@ -34,16 +34,16 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from oracle.calls import QUERIES, SIGNATURES, Call, CallStream, enum_value, stream_problems
-from oracle.glstate_arrays import ClientArrays
-from oracle.glstate_drawing import PRIMITIVE_MODES, DrawingCalls
-from oracle.glstate_enables import EnableCalls
-from oracle.glstate_lighting import LightingCalls
-from oracle.glstate_queries import QueryCalls
-from oracle.glstate_scene import shade_draw
-from oracle.glstate_state import GLState, ListCompile
-from oracle.glstate_transform import TransformCalls
-from oracle.glstate_types import Draw, Execution, GLError, Query, Segment
-from oracle.glstate_unmodelled import TEXTURE_UNIT_CALLS, classify, compiled
+from oracle.glstate.draw import PRIMITIVE_MODES, DrawingCalls
+from oracle.glstate.draw_scene import shade_draw
+from oracle.glstate.enable import EnableCalls
+from oracle.glstate.get import QueryCalls
+from oracle.glstate.light import LightingCalls
+from oracle.glstate.state import GLState, ListCompile
+from oracle.glstate.transform import TransformCalls
+from oracle.glstate.types import Draw, Execution, GLError, Query, Segment
+from oracle.glstate.unmodelled import TEXTURE_UNIT_CALLS, classify, compiled
+from oracle.glstate.varray import ClientArrays
 
 __all__ = ["Draw", "Execution", "GLError", "GLState", "Query", "Segment", "StreamLimitError", "execute",
            "executed_calls", "shade_draw"]
@@ -168,12 +168,12 @@ def check_limits(stream: CallStream) -> None:
     MAX_EXECUTED_CALLS (display lists expanded); the message names the limit."""
     if len(stream.calls) > MAX_STREAM_CALLS:
         raise StreamLimitError(f"{len(stream.calls)} calls: litmus runs at most {MAX_STREAM_CALLS:,} calls a stream "
-                               "(oracle.glstate.MAX_STREAM_CALLS)")
+                               "(oracle.glstate.machine.MAX_STREAM_CALLS)")
     if executed_calls(stream, MAX_EXECUTED_CALLS) > MAX_EXECUTED_CALLS:
         raise StreamLimitError(f"its display lists would have it execute more than {MAX_EXECUTED_CALLS:,} calls "
                                "(each list's calls counted every time it runs, nested up to GL_MAX_LIST_NESTING "
                                f"{MAX_LIST_NESTING}): litmus runs at most that many "
-                               "(oracle.glstate.MAX_EXECUTED_CALLS)")
+                               "(oracle.glstate.machine.MAX_EXECUTED_CALLS)")
 
 
 class Machine(TransformCalls, LightingCalls, EnableCalls, DrawingCalls, QueryCalls):
@@ -267,7 +267,7 @@ class Machine(TransformCalls, LightingCalls, EnableCalls, DrawingCalls, QueryCal
     # -- unmodelled calls --------------------------------------------------------------------------------
 
     def unmodelled_call(self, call: Call, path: tuple[int, ...]) -> None:
-        """A call outside SIGNATURES: what it may affect (glstate_unmodelled.classify) is marked unjudged."""
+        """A call outside SIGNATURES: what it may affect (unmodelled.classify) is marked unjudged."""
         st = self.state
         self.unmodelled.append((self.top, call.name))
         why = f"{call.name} at call {self.top}: litmus does not model it"

@@ -10,10 +10,10 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from oracle.calls import Call
-from oracle.glstate_core import MachineBase
-from oracle.glstate_errors import ERROR_CODES
-from oracle.glstate_params import LIGHT_SIZES
-from oracle.glstate_state import GLState, matrix_tuple
+from oracle.glstate.core import MachineBase
+from oracle.glstate.errors import ERROR_CODES
+from oracle.glstate.params import LIGHT_SIZES
+from oracle.glstate.state import GLState, matrix_tuple
 
 _LIGHT_VALUES: dict[str, Callable] = {
     "GL_AMBIENT": lambda li: li.ambient, "GL_DIFFUSE": lambda li: li.diffuse, "GL_SPECULAR": lambda li: li.specular,

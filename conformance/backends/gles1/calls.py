@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from conformance.backends.gles1_fixed import to_fixed
+from conformance.backends.gles1.fixed import to_fixed
 from conformance.capabilities import GLES_11_LACKS
 from conformance.glcalls import ArrayRef, GLCall, GLenum, PointLoop
 

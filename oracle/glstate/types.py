@@ -1,4 +1,4 @@
-"""What the GL state machine (``oracle.glstate``) reports for a call stream: the draws with the state each was
+"""What the GL state machine (``oracle.glstate.machine``) reports for a call stream: the draws with the state each was
 lit under, the queries with the values GL must return, the errors GL must record.
 
 Plain frozen data, so that a stream's expectations can be compared, printed and judged without the machine.
@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 from oracle.scene import Scene
 
 if TYPE_CHECKING:
-    from oracle.glstate_state import GLState
+    from oracle.glstate.state import GLState
 
 
 @dataclass(frozen=True)
@@ -41,7 +41,7 @@ class Draw:
     ``depth``: None with the depth test off, else its function ("less", "lequal", "greater"...); litmus predicts
     the pixels of "less" and "lequal" only, and where it cannot (another function, the mask off, a depth range
     other than [0, 1], a depth buffer not cleared to 1 in this frame) ``pixel_not_judged`` says why
-    (``oracle.glstate_depth``). ``depth_epoch`` and ``color_epoch`` count the clears of the depth buffer and of
+    (``oracle.glstate.depth``). ``depth_epoch`` and ``color_epoch`` count the clears of the depth buffer and of
     the colour buffer (and frame boundaries) before the draw: draws of one depth epoch meet in the depth test,
     and a draw's colour is gone at the next colour epoch.
     """

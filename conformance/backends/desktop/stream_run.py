@@ -39,7 +39,7 @@ from OpenGL import error as gl_error
 from OpenGL.raw.GL.VERSION import GL_1_0, GL_1_1, GL_1_2, GL_1_3, GL_1_4, GL_1_5, GL_2_0, GL_2_1
 
 from conformance.backends.base import ProbeResult
-from conformance.backends.gl_errors import error_codes, error_names
+from conformance.backends.desktop.gl_errors import error_codes, error_names
 from conformance.backends.stream_feedback import (
     VERTEX_CALLS,
     feedback_floats,

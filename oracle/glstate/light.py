@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 
 from oracle.calls import Call
-from oracle.glstate_core import MachineBase
-from oracle.glstate_params import (
+from oracle.glstate.core import MachineBase
+from oracle.glstate.params import (
     COLOR_CONTROLS,
     LIGHT_MODEL_SIZES,
     LIGHT_SIZES,
@@ -25,7 +25,7 @@ from oracle.glstate_params import (
     to_float32,
     ubyte_to_color,
 )
-from oracle.glstate_state import matrix_tuple
+from oracle.glstate.state import matrix_tuple
 
 FACES = {0x0404: ("front",), 0x0405: ("back",), 0x0408: ("front", "back")}
 FACE_KEYS = {0x0404: "front", 0x0405: "back", 0x0408: "front_and_back"}

@@ -1,5 +1,5 @@
 """The depth buffer's state and its commands: glDepthFunc, glDepthMask (GL 2.1 sections 4.1.6 and 4.2.2),
-glDepthRange (2.11.1), glClearDepth and glClear (4.2.3); GL_DEPTH_TEST itself is enabled in glstate_enables.
+glDepthRange (2.11.1), glClearDepth and glClear (4.2.3); GL_DEPTH_TEST itself is enabled in enable.
 
 The pixels of a draw under the depth test are predictable (``Draw.depth`` "less" or "lequal", no pixel reason)
 when the function is GL_LESS or GL_LEQUAL, the depth range the default [0, 1], the depth mask on, and the depth
@@ -21,7 +21,7 @@ import math
 from typing import Any
 
 from oracle.calls import Call, enum_arg, enum_value
-from oracle.glstate_core import MachineBase
+from oracle.glstate.core import MachineBase
 
 DEPTH_FUNCS = {0x0200: "never", 0x0201: "less", 0x0202: "equal", 0x0203: "lequal", 0x0204: "greater",
                0x0205: "notequal", 0x0206: "gequal", 0x0207: "always"}

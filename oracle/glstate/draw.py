@@ -5,7 +5,7 @@ A draw command is counted (``Draw.ordinal``) whenever it executes, also when it 
 but not when it is rejected inside glBegin/glEnd. A vertex takes the current normal and colour at its
 glVertex call; a glMaterial call between vertices starts a new segment. After glDrawArrays / glDrawElements the
 current normal and colour are undefined where their array was enabled (2.8), and so are the material
-properties that track the colour. A draw's depth state is ``glstate_depth``'s.
+properties that track the colour. A draw's depth state is ``depth``'s.
 """
 
 from __future__ import annotations
@@ -17,7 +17,13 @@ from dataclasses import replace
 import numpy as np
 
 from oracle.calls import Call
-from oracle.glstate_arrays import (
+from oracle.glstate.core import NAN4, OpenDraw
+from oracle.glstate.depth import DepthCalls
+from oracle.glstate.draw_scene import build_scene, judged_count
+from oracle.glstate.params import to_float32
+from oracle.glstate.types import Draw, Segment
+from oracle.glstate.unmodelled import OTHER_CLIENT_ARRAYS, PIXEL_CAPS, VERTEX_CLIENT_ARRAYS
+from oracle.glstate.varray import (
     ARRAY_ENUMS,
     INDEX_TYPES,
     POINTER_CALLS,
@@ -26,12 +32,6 @@ from oracle.glstate_arrays import (
     fetch,
     pointer_error,
 )
-from oracle.glstate_core import NAN4, OpenDraw
-from oracle.glstate_depth import DepthCalls
-from oracle.glstate_params import to_float32
-from oracle.glstate_scene import build_scene, judged_count
-from oracle.glstate_types import Draw, Segment
-from oracle.glstate_unmodelled import OTHER_CLIENT_ARRAYS, PIXEL_CAPS, VERTEX_CLIENT_ARRAYS
 from oracle.scene import PRIMITIVES
 
 # glBegin's modes, GL_POINTS = 0 .. GL_POLYGON = 9 (GL_LINE_LOOP is 2, GL_LINE_STRIP 3)

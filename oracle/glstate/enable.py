@@ -1,7 +1,7 @@
 """glEnable / glDisable and the modes beside them: glShadeModel (GL 2.1 section 2.14.7), glFrontFace and
 glCullFace (3.5.1).
 
-The lighting capabilities and the depth test (glstate_depth) are state; the pixel-only ones litmus knows
+The lighting capabilities and the depth test (depth) are state; the pixel-only ones litmus knows
 (blending, fog, texturing, smoothing, stipple...) only mark the pixels of later draws unjudged while enabled;
 a capability litmus does not know marks both vertices and pixels of every later draw, and may itself have been
 GL_INVALID_ENUM.
@@ -10,8 +10,8 @@ GL_INVALID_ENUM.
 from __future__ import annotations
 
 from oracle.calls import Call
-from oracle.glstate_core import MachineBase
-from oracle.glstate_unmodelled import HARMLESS_CAPS, PIXEL_CAPS
+from oracle.glstate.core import MachineBase
+from oracle.glstate.unmodelled import HARMLESS_CAPS, PIXEL_CAPS
 
 _CAPS = {0x0B50: "lighting", 0x0B57: "color_material", 0x0BA1: "normalize", 0x803A: "rescale_normal",
          0x0B44: "cull_face", 0x0B71: "depth_test"}

@@ -1,12 +1,12 @@
 """Judging a call stream: every draw's vertex colours, every query's answer, every GL error, and the pixels.
 
-The oracle's state machine (``oracle.glstate.execute``) says what each draw must be lit as, what each query
+The oracle's state machine (``oracle.glstate.machine.execute``) says what each draw must be lit as, what each query
 must return and which errors each call must raise; the backend's "calls" probe (conformance/backends,
 ``stream_run``) says what it did. The two line up by draw ordinal (a pass-through marker before every draw
 command) and by call index.
 
 - Draws: each judgeable draw is judged as a scene (``judge.judge_vertices``) on the feedback vertices that
-  came back unclipped, with the draw's own shading (``oracle.glstate.shade_draw``: one segment per lighting
+  came back unclipped, with the draw's own shading (``oracle.glstate.machine.shade_draw``: one segment per lighting
   state inside a Begin/End). A vertex GL did not emit (clipped away, culled) is not judged.
 - Queries: within ``QUERY_ABS + QUERY_REL * |expected|`` per value, where the spec defines the value.
 - Errors: at each point where errors are read (after every call; inside a Begin/End, after its glEnd, where
@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from conformance.backends.stream_feedback import error_read_points
-from conformance.judge import (
+from conformance.verdict.scene import (
     PIXEL_RULE,
     Judgement,
     PixelJudgement,
@@ -41,7 +41,7 @@ from conformance.judge import (
 from conformance.vocabulary import STREAM_PROBE, Status
 from oracle.bounds import GL_SPEC
 from oracle.calls import CallStream
-from oracle.glstate import Draw, Execution, shade_draw
+from oracle.glstate.machine import Draw, Execution, shade_draw
 from oracle.raster import FrameDraw, clip_coordinates, predict_frame, triangles
 from oracle.shading import Shading
 from oracle.stream_deviations import StreamDeviation
@@ -294,7 +294,7 @@ def judge_stream(stream: CallStream, execution: Execution, result: Any, second_l
 def _model_execution(stream: CallStream, models: list[StreamDeviation], limits: dict[str, int]) -> Execution:
     """The state machine on the stream as the models have the backend run it: each ``rewrite`` in turn, with
     the draws of the (first) ``draws`` model and the materials of the (first) ``materials`` model."""
-    from oracle.glstate import Machine, execute
+    from oracle.glstate.machine import Machine, execute
 
     for model in models:
         if model.rewrite is not None:
@@ -320,7 +320,7 @@ def _modelled_machine(redraw: Callable[[str, int, bool], list[int] | None] | Non
     """A state machine that draws, where ``redraw`` gives rows, those received vertices instead of all of them (a
     ``draws`` model of ``oracle.stream_deviations``), and lights an array draw with an entry in ``held`` with that
     material (a ``materials`` model)."""
-    from oracle.glstate import Machine
+    from oracle.glstate.machine import Machine
 
     class Redrawing(Machine):
         def _emit(self, ordinal: int, path: tuple[int, ...], primitive: str, positions: np.ndarray,

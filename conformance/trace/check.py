@@ -32,18 +32,6 @@ from typing import Any, TextIO
 from conformance.expectations import NONE as NO_EXPECTATIONS
 from conformance.expectations import Expectations
 from conformance.harness import Check, Session
-from conformance.judge import (
-    MAX_MISMATCHES_KEPT,
-    PIXEL_RULE,
-    Judgement,
-    Mismatch,
-    PixelJudgement,
-    judge_pixels,
-    judge_vertices,
-    oracle_shading,
-)
-from conformance.known import recognise
-from conformance.stream_judge import draw_shading, judge_stream_pixels
 from conformance.trace import dump, frames
 from conformance.trace.draws import (
     FrameDraws,
@@ -59,9 +47,21 @@ from conformance.trace.dump import TraceTooLarge
 from conformance.trace.dump_lines import DumpFormatError
 from conformance.trace.inputs import TraceInput, TraceInputError, check_inputs, prepare
 from conformance.trace.programs import TIMEOUT_S, TraceToolError
+from conformance.verdict.known import recognise
+from conformance.verdict.scene import (
+    MAX_MISMATCHES_KEPT,
+    PIXEL_RULE,
+    Judgement,
+    Mismatch,
+    PixelJudgement,
+    judge_pixels,
+    judge_vertices,
+    oracle_shading,
+)
+from conformance.verdict.stream import draw_shading, judge_stream_pixels
 from conformance.vocabulary import VERTEX_PROBES, Status
 from oracle.calls import stream_problems
-from oracle.glstate import Draw, Execution, StreamLimitError, check_limits
+from oracle.glstate.machine import Draw, Execution, StreamLimitError, check_limits
 from oracle.scene import Scene
 
 FEATURE = "traces"

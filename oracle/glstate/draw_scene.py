@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from oracle.glstate_state import FACE_NAMES, MATERIAL_COLOR_PARAMS, GLState, LightState, matrix_tuple
-from oracle.glstate_types import Draw
+from oracle.glstate.state import FACE_NAMES, MATERIAL_COLOR_PARAMS, GLState, LightState, matrix_tuple
+from oracle.glstate.types import Draw
 from oracle.lighting import shade
 from oracle.scene import (
     IDENTITY,

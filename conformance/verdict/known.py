@@ -18,7 +18,14 @@ from typing import Any
 import numpy as np
 
 from conformance.expectations import Deviation, Expectations
-from conformance.judge import Judgement, PixelJudgement, judge_image, judge_vertices, oracle_shading, predicted_colours
+from conformance.verdict.scene import (
+    Judgement,
+    PixelJudgement,
+    judge_image,
+    judge_vertices,
+    oracle_shading,
+    predicted_colours,
+)
 from conformance.vocabulary import Status
 from oracle.scene import Scene
 from oracle.shading import Shading

@@ -15,7 +15,7 @@ import os
 from typing import Any
 
 from conformance.backends.base import BackendUnavailable
-from conformance.backends.egl import EGLContext
+from conformance.backends.desktop.egl import EGLContext
 
 EGL_ENV = "LITMUS_GLES1_EGL"
 GLES_ENV = "LITMUS_GLES1_LIBRARY"

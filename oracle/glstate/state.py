@@ -12,9 +12,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from oracle.glstate_arrays import ClientArrays, Pointer
-from oracle.glstate_errors import ErrorFlags
-from oracle.glstate_matrices import MatrixStack
+from oracle.glstate.errors import ErrorFlags
+from oracle.glstate.matrix import MatrixStack
+from oracle.glstate.varray import ClientArrays, Pointer
 from oracle.scene import BLACK, IDENTITY, WHITE, Matrix
 
 Vec = tuple[float, ...]
@@ -100,7 +100,7 @@ class GLState:
     cull_mode: str = "back"
     # the depth buffer (4.1.6, 4.2), the depth range (2.11.1); depth_buffer: why its contents are not known to
     # be 1.0 where nothing drew since its clear ("" when they are); the epochs count its clears and the colour
-    # buffer's (glstate_depth)
+    # buffer's (depth)
     depth_test: bool = False
     depth_func: int = 0x0201  # GL_LESS
     depth_mask: bool = True

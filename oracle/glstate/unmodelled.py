@@ -4,7 +4,7 @@ capabilities glEnable takes besides the lighting ones.
 Every unmodelled call falls in one class, from the most to the least trusting:
 
 * harmless: changes nothing a draw is judged on (clearing the other buffers, flushing, hints, pixel storage,
-  queries, the window system's calls: its swaps end a frame, ``oracle.glstate_depth``);
+  queries, the window system's calls: its swaps end a frame, ``oracle.glstate.depth``);
 * cap-gated: state that matters only while a capability is enabled (blending, fog, texturing, stencil,
   scissor, stipple, clip planes...): the capability itself marks the pixels unjudged;
 * primitive: state that matters for some primitives only, until the call restores its default
@@ -14,7 +14,7 @@ Every unmodelled call falls in one class, from the most to the least trusting:
   other matrix loads, list deletion, buffer objects, anything litmus has never heard of).
 
 The float forms of the depth commands (glClearDepthf, glDepthRangef) are harmless here and leave the value
-they set unknown (``oracle.glstate_depth.DEPTH_VALUE_CALLS``). Where a call's class is not known it is
+they set unknown (``oracle.glstate.depth.DEPTH_VALUE_CALLS``). Where a call's class is not known it is
 ``vertex``: a draw is never judged that an unknown call might affect. Which commands a display list does not
 compile but executes at once is here too (5.4).
 """
@@ -28,7 +28,7 @@ from oracle.calls import enum_value
 
 HARMLESS_CALLS = frozenset({
     "glClearColor", "glClearStencil", "glClearAccum", "glClearIndex",
-    "glClearDepthf", "glClearDepthx", "glDepthRangef", "glDepthRangex",  # their depth values: glstate_depth
+    "glClearDepthf", "glClearDepthx", "glDepthRangef", "glDepthRangex",  # their depth values: depth
     "glFlush", "glFinish", "glHint", "glPixelStorei", "glPixelStoref", "glReadPixels", "glPixelZoom",
     "glGenLists", "glDeleteQueries", "glGenQueries", "glBeginQuery", "glEndQuery",
     "glPassThrough", "glInitNames", "glLoadName", "glPushName", "glPopName",

@@ -20,10 +20,10 @@ from typing import Any
 import numpy as np
 
 from conformance.backends.base import ProbeResult
-from conformance.backends.gles1 import GLES1Context
-from conformance.backends.gles1_calls import NotExpressible, translate
-from conformance.backends.gles1_fixed import NotFixed
-from conformance.backends.gles1_spec import CALLS_ENV
+from conformance.backends.gles1.calls import NotExpressible, translate
+from conformance.backends.gles1.context import GLES1Context
+from conformance.backends.gles1.fixed import NotFixed
+from conformance.backends.gles1.spec import CALLS_ENV
 from conformance.backends.probes import image_calls, image_size, point_calls, point_layout
 from conformance.capabilities import GLES_11, capabilities_of
 from conformance.glcalls import ENUMS, ArrayRef, GLCall, GLenum, PointLoop
@@ -170,7 +170,7 @@ class GLES1Backend:
         """Run the calls, every GL error after every call; the state is queried just before the arrays."""
         from OpenGL.error import GLError
 
-        from conformance.backends.gl_errors import ERROR_NAMES
+        from conformance.backends.desktop.gl_errors import ERROR_NAMES
 
         keep: list[Any] = []
         errors: list[dict] = []
@@ -291,7 +291,7 @@ class GLES1Backend:
     # -- the protocol -------------------------------------------------------------------------------------
 
     def describe(self) -> dict[str, Any]:
-        from conformance.backends.glrun import _mapped_libraries
+        from conformance.backends.desktop.glrun import _mapped_libraries
 
         version = self._text(GL_VERSION)
         extensions = self._text(GL_EXTENSIONS).split()

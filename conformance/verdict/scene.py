@@ -78,7 +78,7 @@ class Judgement:
     mismatches: list[Mismatch] = field(default_factory=list)
     rule: str = TOLERANCE_RULE
     detail: str = ""
-    # a known case (conformance.known): which deviations explain it, whether by a coarse expectation (no
+    # a known case (conformance.verdict.known): which deviations explain it, whether by a coarse expectation (no
     # model), what the exact judgement said, and the worst error / tolerance against the model's prediction
     known: tuple[str, ...] = ()
     coarse: bool = False

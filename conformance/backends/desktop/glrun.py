@@ -25,7 +25,7 @@ from OpenGL.raw.GL.VERSION import GL_1_0 as raw10  # noqa: E402
 from OpenGL.raw.GL.VERSION import GL_1_1 as raw11  # noqa: E402
 
 from conformance.backends.base import ProbeResult  # noqa: E402
-from conformance.backends.gl_errors import ERROR_NAMES, error_codes  # noqa: E402
+from conformance.backends.desktop.gl_errors import ERROR_NAMES, error_codes  # noqa: E402
 from conformance.backends.probes import (  # noqa: E402
     UNDRAWN,
     feedback_calls,
@@ -362,8 +362,8 @@ class GLBackend:
         return [self._one("image", s, lambda s=s: self._image(s, size)) for s in scenes]
 
     def calls(self, streams: Sequence[CallStream], size: tuple[int, int] | None = None) -> list[ProbeResult]:
-        """The call-stream probe (conformance/backends/stream_run.py): one result per CallStream."""
-        from conformance.backends.stream_run import run_streams
+        """The call-stream probe (conformance/backends/desktop/stream_run.py): one result per CallStream."""
+        from conformance.backends.desktop.stream_run import run_streams
 
         return run_streams(self, streams, size)
 

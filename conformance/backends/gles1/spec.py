@@ -19,10 +19,10 @@ from __future__ import annotations
 
 import os
 
-from conformance.backends.gles1 import EGL_ENV, GLES_ENV
+from conformance.backends.gles1.context import EGL_ENV, GLES_ENV
 
 PREFIX = "egl-gles1"
-TARGET = "conformance.backends.gles1_run:GLES1Backend"
+TARGET = "conformance.backends.gles1.run:GLES1Backend"
 CALLS_ENV = "LITMUS_GLES1_CALLS"
 FIELDS = ("egl", "gles", "calls", "platform", "driver", "env")
 CALL_STYLES = ("float", "fixed")
