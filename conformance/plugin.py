@@ -83,9 +83,13 @@ def pytest_configure(config: pytest.Config) -> None:
         config.addinivalue_line("markers", f"{name}: litmus feature: {description}")
 
 
+EXPECTATIONS_KEY = pytest.StashKey[Any]()  # the session's Expectations, read once
+SUMMARY_KEY = pytest.StashKey[str]()  # the report's summary line, for the terminal summary
+
+
 def expectations_of(config: pytest.Config):  # -> conformance.expectations.Expectations
     """The known deviations this session judges with (read once; a bad file is a usage error)."""
-    cached = getattr(config, "_litmus_expectations", None)
+    cached = config.stash.get(EXPECTATIONS_KEY, None)
     if cached is None:
         from conformance.expectations import ExpectationsError, choose_expectations
 
@@ -95,7 +99,7 @@ def expectations_of(config: pytest.Config):  # -> conformance.expectations.Expec
                                          config.getoption("--litmus-no-expectations"))
         except ExpectationsError as exc:
             raise pytest.UsageError(f"--litmus-expectations: {exc}") from None
-        config._litmus_expectations = cached  # type: ignore[attr-defined]
+        config.stash[EXPECTATIONS_KEY] = cached
     return cached
 
 
@@ -265,7 +269,7 @@ def pytest_sessionfinish(session: pytest.Session) -> None:
     from conformance.report import write_report
 
     try:
-        session.config._litmus_summary = write_report(report_dir)  # type: ignore[attr-defined]
+        session.config.stash[SUMMARY_KEY] = write_report(report_dir)
     except Exception as exc:
         import warnings
 
@@ -274,7 +278,7 @@ def pytest_sessionfinish(session: pytest.Session) -> None:
 
 def pytest_terminal_summary(terminalreporter: Any, config: pytest.Config) -> None:
     """The run's summary line (tests, new failures, known deviations, fixed, ambiguous) under pytest's own."""
-    line = getattr(config, "_litmus_summary", None)
+    line = config.stash.get(SUMMARY_KEY, None)
     if line:
         terminalreporter.write_line(f"litmus: {line}")
 

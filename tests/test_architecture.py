@@ -149,3 +149,72 @@ def assigned_names(path: Path) -> set[str]:
 def test_shared_words_are_defined_once(word):
     homes = [name for name, path in module_files().items() if word in assigned_names(path)]
     assert homes == ["conformance.vocabulary"], f"{word} is defined in {homes}"
+
+
+# Other packages' private names litmus must use, each for a reason the package gives no public way around.
+FOREIGN_PRIVATE = {
+    ("conformance.backends.desktop.stream_run", "_currentChecker"):
+        "PyOpenGL's per-call error checker, switched off around a stream's calls (no public switch per call)",
+    ("conformance.plugin", "_get_local_constants"):
+        "hypothesis's module-literal provider, frozen so a first run draws what later runs draw",
+    ("conformance.backends.isolation.worker", "_exit"): "os._exit: the documented way out of a forked child",
+    ("oracle.reference", "_mpf_"): "mpmath's exact (sign, mantissa, exponent) of an mpf, documented as public",
+}
+
+
+def own_private_names(tree: ast.Module) -> set[str]:
+    """The private names a module defines itself: functions, methods, classes, module names, self attributes."""
+    names: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+            names.add(node.name)
+        elif isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+            names.add(node.id)
+        elif isinstance(node, ast.Attribute) and isinstance(node.ctx, ast.Store):
+            names.add(node.attr)
+    return {n for n in names if n.startswith("_") and not n.startswith("__")}
+
+
+def private_reaches(name: str, path: Path) -> list[str]:
+    """`from m import _x` of a litmus module, `obj._x` where this module defines no `_x`, and `super()._x` where
+    the class it comes from is another module's."""
+    tree = ast.parse(path.read_text(), str(path))
+    own = own_private_names(tree)
+    local_classes = {n.name for n in ast.walk(tree) if isinstance(n, ast.ClassDef)}
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] in PACKAGES:
+            out += [f"{name}:{node.lineno} from {node.module} import {a.name}" for a in node.names
+                    if a.name.startswith("_") and not a.name.startswith("__")]
+        elif isinstance(node, ast.ClassDef):
+            for item in node.body:
+                bases = {b.id for b in node.bases if isinstance(b, ast.Name)}
+                overrides = isinstance(item, ast.FunctionDef) and item.name.startswith("_") and not \
+                    item.name.startswith("__") and bases and not bases <= local_classes
+                if overrides and any(isinstance(c, ast.Attribute) and c.attr == item.name and isinstance(
+                        c.value, ast.Call) and getattr(c.value.func, "id", "") == "super" for c in ast.walk(item)):
+                    out.append(f"{name}:{item.lineno} {node.name}.{item.name} overrides a private method of "
+                               f"{sorted(bases - local_classes)}")
+        elif isinstance(node, ast.Attribute) and node.attr.startswith("_") and not node.attr.startswith("__"):
+            base = node.value
+            if isinstance(base, ast.Name) and base.id in ("self", "cls"):
+                continue
+            if node.attr in own and not (isinstance(base, ast.Call) and getattr(base.func, "id", "") == "super"):
+                continue
+            if (name, node.attr) not in FOREIGN_PRIVATE:
+                out.append(f"{name}:{node.lineno} {ast.unparse(node)}")
+    return out
+
+
+def test_no_module_reaches_into_another_modules_private_names():
+    reaches = [r for name, path in module_files().items() for r in private_reaches(name, path)]
+    assert not reaches, "\n".join(reaches)
+
+
+def test_the_private_name_rule_sees_a_reach(tmp_path):
+    # a reach into another module is seen; a module's own private names, and self's, are not
+    path = tmp_path / "probe.py"
+    path.write_text("import m\nfrom m import B\nclass A(B):\n    def _h(self):\n        return super()._h()\n"
+                    "def _f():\n    return m._g() + _f() + A()._h()\n")
+    assert private_reaches("probe", path) == ["probe:4 A._h overrides a private method of ['B']",
+                                              "probe:5 super()._h", "probe:7 m._g"]
