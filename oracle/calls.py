@@ -20,6 +20,8 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 FORMAT = "litmus-calls"
 VERSION = 1
 
@@ -152,13 +154,17 @@ class CallStream:
 
 
 def enum_value(arg: Arg) -> int | None:
-    """The value of an enum argument ("GL_LIGHT0" or "0x4008"), or of a bitmask of them as C and apitrace write
-    it ("GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | 0x8": the parts or'ed), or None if it is neither."""
+    """The value of an enum argument ("GL_LIGHT0", "0x4008" or "GL_LIGHT0 + 8"), or of a bitmask of them as C
+    and apitrace write it ("GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | 0x8": the parts or'ed), or None if it
+    is neither."""
     if isinstance(arg, str):
         if arg in ENUMS:
             return ENUMS[arg]
         if re.fullmatch(r"0x[0-9a-fA-F]+", arg):
             return int(arg, 16)
+        offset = re.fullmatch(r"(GL_[A-Z0-9_]+) \+ (-?[0-9]+)", arg)
+        if offset and offset.group(1) in ENUMS:  # "GL_LIGHT0 + 8": a C expression, for values with no name
+            return ENUMS[offset.group(1)] + int(offset.group(2))
         if "|" in arg:
             parts = [enum_value(p.strip()) for p in arg.split("|")]
             if all(p is not None for p in parts):
@@ -223,24 +229,101 @@ def _flatten(a: Any) -> Iterable[Any]:
         yield a
 
 
+C_ARRAY_TYPES = {"GL_BYTE": "GLbyte", "GL_UNSIGNED_BYTE": "GLubyte", "GL_SHORT": "GLshort",
+                 "GL_UNSIGNED_SHORT": "GLushort", "GL_INT": "GLint", "GL_UNSIGNED_INT": "GLuint", "GL_FLOAT": "GLfloat",
+                 "GL_DOUBLE": "GLdouble"}
+"""A client array's C element type, by its gl*Pointer type argument."""
+_ARRAY_NAMES = {"glVertexPointer": "vertices", "glNormalPointer": "normals", "glColorPointer": "colors"}
+
+
+def _c_float32(x: float) -> str:
+    """The shortest text that reads back as the same float32 (what GL receives), with C's f suffix."""
+    f = np.float32(x)
+    if not np.isfinite(f):
+        return "INFINITY" if f > 0 else "-INFINITY" if f < 0 else "NAN"
+    s = str(f)
+    return (s if any(ch in s for ch in ".en") else s + ".0") + "f"
+
+
+def _c_element(x: Any, c_type: str) -> str:
+    return _c_float32(x) if c_type == "GLfloat" else (repr(float(x)) if c_type == "GLdouble" else str(int(x)))
+
+
+def _c_static(name: str, c_type: str, rows: Sequence[Sequence[Any]]) -> str:
+    width = max((len(r) for r in rows), default=1)
+    body = ",\n    ".join("{" + ", ".join(_c_element(x, c_type) for x in r) + "}" for r in rows)
+    return f"static const {c_type} {name}[{max(len(rows), 1)}][{width}] = {{\n    {body}\n}};"
+
+
+def point_loop_at(calls: Sequence[Call], k: int) -> int:
+    """How many (glLoadMatrixf/x, glDrawArrays(GL_POINTS, i, 1)) pairs, i counting up by one, start at call k:
+    the point probe's per-vertex draw (conformance/backends/probes.py). 0 where none does."""
+    pairs = 0
+    while k + 2 * pairs + 1 < len(calls):
+        load, draw = calls[k + 2 * pairs], calls[k + 2 * pairs + 1]
+        first = calls[k + 1].args[1] if pairs else None
+        if load.name not in ("glLoadMatrixf", "glLoadMatrixx") or draw.name != "glDrawArrays" or \
+                len(draw.args) != 3 or draw.args[0] != "GL_POINTS" or draw.args[2] != 1 or \
+                not isinstance(draw.args[1], int) or (pairs and draw.args[1] != first + pairs) or \
+                load.name != calls[k].name:
+            break
+        pairs += 1
+    return pairs
+
+
 def to_c(stream: CallStream, name: str = "litmus_calls") -> str:
     """The stream as a C function that makes its calls, in order, on the current context.
 
-    Queries become reads into a scratch variable, glGetError a call whose result is dropped.
+    Client arrays become static arrays before the function; the point probe's per-vertex loop (two or more
+    ``point_loop_at`` pairs) a C loop over a static array of its matrices. Queries become reads into a
+    scratch variable, glGetError a call whose result is dropped. Each call's comment is its index.
     """
-    lines = ["#include <GL/gl.h>", ""]
-    if stream.comment:
-        lines += ["/* " + stream.comment.replace("*/", "* /") + " */"]
-    lines += [f"void {name}(void)", "{", "    GLfloat got[16];", "    (void)got;"]
-    for k, c in enumerate(stream.calls):
+    statics: list[str] = []
+    used: set[str] = set()
+
+    def static(base: str, c_type: str, rows: Sequence[Sequence[Any]]) -> str:
+        label, n = base, 2
+        while label in used:
+            label, n = f"{base}_{n}", n + 1
+        used.add(label)
+        statics.append(_c_static(label, c_type, rows))
+        return label
+
+    body: list[str] = []
+    calls = stream.calls
+    k = 0
+    while k < len(calls):
+        c = calls[k]
+        pairs = point_loop_at(calls, k) if c.name in ("glLoadMatrixf", "glLoadMatrixx") else 0
+        if pairs >= 2:
+            c_type = "GLfloat" if c.name == "glLoadMatrixf" else "GLfixed"
+            label = static("probe_matrices", c_type, [calls[k + 2 * j].args[0] for j in range(pairs)])
+            first = int(calls[k + 1].args[1])
+            body += [f"    for (int i = 0; i < {pairs}; ++i) {{  /* {k} to {k + 2 * pairs - 1} */",
+                     f"        {c.name}({label}[i]);", f"        glDrawArrays(GL_POINTS, {first} + i, 1);"
+                     if first else "        glDrawArrays(GL_POINTS, i, 1);", "    }"]
+            k += 2 * pairs
+            continue
         if c.name in ("glGetLightfv", "glGetMaterialfv", "glGetFloatv"):
             text = f"{c.name}({', '.join(_c_arg(a, 'enum') for a in c.args)}, got);"
         elif c.name == "glGetError":
             text = "(void)glGetError();"
+        elif c.name in _ARRAY_NAMES and c.args and isinstance(c.args[-1], tuple) and \
+                all(isinstance(r, tuple) for r in c.args[-1]):
+            type_arg = c.args[-3] if len(c.args) >= 3 else "GL_FLOAT"
+            c_type = C_ARRAY_TYPES.get(type_arg if isinstance(type_arg, str) else "", "GLfloat")
+            label = static(_ARRAY_NAMES[c.name], c_type, c.args[-1])
+            head = ", ".join(_c_arg(a) for a in c.args[:-1])
+            text = f"{c.name}({head}, {label});"
         else:
             text = c.c()
-        lines.append(f"    {text}  /* {k} */")
-    lines += ["}", ""]
+        body.append(f"    {text}  /* {k} */")
+        k += 1
+    lines = ["#include <GL/gl.h>", ""]
+    if stream.comment:
+        lines += ["/* " + stream.comment.replace("*/", "* /") + " */"]
+    lines += statics + ([""] if statics else [])
+    lines += [f"void {name}(void)", "{", "    GLfloat got[16];", "    (void)got;", *body, "}", ""]
     return "\n".join(lines)
 
 

@@ -8,15 +8,16 @@ Run it: ``litmus run --backend tests.gles1_broken:LightxAsIntegers --features di
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 
 from conformance.backends.registry import BUILTINS
 
-# the worker imports this module before OpenGL: the environment of Mesa's GLES 1.1, fixed-point calls
-os.environ.update({**BUILTINS["egl-gles1-llvmpipe"].env, "LITMUS_GLES1_CALLS": "fixed"})
+# the worker imports this module before OpenGL: the environment of Mesa's GLES 1.1
+os.environ.update(BUILTINS["egl-gles1-llvmpipe"].env)
 
 from conformance.backends.gles1.fixed import ONE
 from conformance.backends.gles1.run import GLES1Backend
-from conformance.glcalls import GLCall
+from oracle.calls import Call
 
 
 def _as_integer(x: object) -> object:
@@ -27,9 +28,11 @@ def _as_integer(x: object) -> object:
 
 
 class LightxAsIntegers(GLES1Backend):
-    """glLightx(v) given int(value) where OpenGL ES wants value * 65536."""
+    """glLightx(v) given int(value) where OpenGL ES wants value * 65536; the fixed-point entry points."""
 
-    def _call(self, call, keep):  # type: ignore[no-untyped-def]
-        if isinstance(call, GLCall) and call.name in ("glLightx", "glLightxv"):
-            call = GLCall(call.name, (*call.args[:2], _as_integer(call.args[2])))
-        super()._call(call, keep)
+    def __init__(self, name: str = "gles1-lightx-as-integers", calls: str = "fixed"):
+        super().__init__(name, calls)
+
+    def dialect_calls(self, calls: Sequence[Call]) -> list[Call]:
+        return [Call(c.name, (*c.args[:2], _as_integer(c.args[2]))) if c.name in ("glLightx", "glLightxv") else c
+                for c in super().dialect_calls(calls)]

@@ -1,9 +1,11 @@
-"""Scene -> GL calls: only non-default state, each light under its own modelview, C that compiles."""
+"""Scene -> call stream (oracle/scene_calls.py, probes.probe_stream): only non-default state, each light under its
+own modelview, the scene back out of the oracle's state machine, C that compiles."""
 
 from __future__ import annotations
 
 import shutil
 import subprocess
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -11,8 +13,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conformance.backends.probes import feedback_calls, image_calls, point_calls
-from conformance.glcalls import GLCall, GLenum, draw_calls, gl_calls, state_calls, to_c, to_python
+from conformance.backends.probes import point_matrices, probe_stream, read_back_text
+from conformance.glcalls import GLenum, legacy_calls
+from oracle.calls import Call, CallStream, enum_value, point_loop_at, read_stream, stream_problems, to_c, write_stream
+from oracle.glstate.machine import execute
+from oracle.lighting import shade
 from oracle.scene import (
     ColorMaterial,
     Light,
@@ -22,6 +27,7 @@ from oracle.scene import (
     Scene,
     Vertices,
 )
+from oracle.scene_calls import draw_calls, scene_stream, state_calls
 
 TRANSLATE = (1.0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, -5, 1)
 ROTATE_Z = (0.0, 1, 0, 0, -1, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1)
@@ -90,15 +96,62 @@ def test_immediate_mode_emits_attributes_only_when_they_change() -> None:
     assert not [c for c in calls if c.startswith("glColor4f")]
 
 
-def test_floats_print_as_the_float32_gl_receives() -> None:
-    call = GLCall("glLightf", (GLenum.light(0), GLenum.named("GL_SPOT_EXPONENT"), 0.1))
-    assert call.c() == "glLightf(GL_LIGHT0, GL_SPOT_EXPONENT, 0.1f);"
-    assert np.float32(float(call.python().split(", ")[-1][:-1])) == np.float32(0.1)
+def test_light_beyond_gl_light7_is_the_c_expression_and_its_value() -> None:
+    (enable,) = [c for c in state_calls(Scene(lights=(Light(index=9),))) if c.name == "glEnable" and
+                 c.args[0] != "GL_LIGHTING"]
+    assert enable == Call("glEnable", ("GL_LIGHT0 + 9",)) and enum_value(enable.args[0]) == 0x4009
+    legacy = legacy_calls([enable])[0]
+    assert legacy.args == (GLenum("GL_LIGHT0 + 9", 0x4009),) and str(legacy) == str(enable)
 
 
-def test_enum_values_match_pyopenglgl() -> None:
+def test_client_arrays_are_the_scenes_own_values_and_survive_json() -> None:
+    scene = Scene(vertices=Vertices([[0.1, 0, 0, 1], [0, 0.3, 0, 1], [0, 0, 0.7, 1]], [[0, 0, 1], [0, 0.6, 0.8],
+                                                                                       [0.6, 0, 0.8]]))
+    stream = scene_stream(scene)
+    pointer = next(c for c in stream.calls if c.name == "glVertexPointer")
+    assert pointer.args[3] == tuple(tuple(r) for r in scene.vertices.position.tolist())
+    assert not stream_problems(stream) and read_stream(write_stream(stream)) == stream
+
+
+def test_static_arrays_print_as_the_float32_gl_receives() -> None:
+    scene = Scene(vertices=Vertices([[0.1 + 0.2, 0, 0, 1]]), primitive="points")
+    text = to_c(scene_stream(scene))
+    assert "static const GLfloat vertices[1][4] = {\n    {0.3f, 0.0f, 0.0f, 1.0f}\n};" in text
+    assert "glVertexPointer(4, GL_FLOAT, 0, vertices);" in text
+
+
+def test_point_probe_loop_is_plain_calls_and_a_c_loop() -> None:
+    scene = replace(rich_scene(), primitive="points").with_vertices([[0, 0, 0, 1], [1, 0, 0, 1], [0, 1, 0, 1],
+                                                                      [0, 0, 1, 1]])
+    ps = probe_stream("point", scene)
+    calls = ps.stream.calls
+    start = next(k for k, c in enumerate(calls) if c.name == "glLoadMatrixf" and point_loop_at(calls, k))
+    assert point_loop_at(calls, start) == 4 and start + 8 == len(calls)
+    assert calls[start - 1] == Call("glMatrixMode", ("GL_PROJECTION",))
+    for i in range(4):
+        assert calls[start + 2 * i] == Call("glLoadMatrixf", (tuple(point_matrices(scene)[i].tolist()),))
+        assert calls[start + 2 * i + 1] == Call("glDrawArrays", ("GL_POINTS", i, 1))
+    text = to_c(ps.stream)
+    assert "static const GLfloat probe_matrices[4][16]" in text and "for (int i = 0; i < 4; ++i)" in text
+    assert ps.read == "float_pixels" and ps.size == (4, 1) and ps.vertices == 4
+    assert calls[ps.query_at].name == "glEnableClientState" and ps.lights == (0, 3, 5)
+
+
+def test_feedback_and_image_streams_say_what_is_read_back() -> None:
+    scene = rich_scene()
+    fb = probe_stream("feedback", scene)
+    assert fb.read == "feedback" and fb.feedback_floats > 0 and "GL_FEEDBACK" in read_back_text(fb)
+    assert [c.name for c in fb.stream.calls[fb.query_at:]][-1] == "glDrawArrays"
+    image = probe_stream("image", scene, size=(8, 4), style="immediate")
+    assert image.size == (8, 4) and image.stream.calls[0] == Call("glViewport", (0, 0, 8, 4))
+    assert image.stream.calls[-1].name == "glEnd" and "glReadPixels" in read_back_text(image)
+    with pytest.raises(ValueError, match="probe"):
+        probe_stream("calls", scene)
+
+
+def test_enum_values_match_pyopengl() -> None:
     code = ("import os; os.environ['PYOPENGL_PLATFORM']='osmesa'\n"
-            "from OpenGL import GL\nfrom conformance.glcalls import ENUMS\n"
+            "from OpenGL import GL\nfrom oracle.calls import ENUMS\n"
             "bad=[k for k,v in ENUMS.items() if int(getattr(GL,k))!=v]\nassert not bad, bad\n")
     subprocess.run(["python", "-c", code], check=True, timeout=60)
 
@@ -116,18 +169,36 @@ def _gcc(source: str, tmp_path: Path) -> None:
 @pytest.mark.parametrize("style", ["immediate", "arrays"])
 def test_c_rendering_compiles(style: str, tmp_path: Path) -> None:
     scene = rich_scene()
-    _gcc(to_c(gl_calls(scene, style), comment="rich scene */ with a comment end"), tmp_path)
+    stream = scene_stream(scene, style, comment="rich scene */ with a comment end")
+    _gcc(to_c(stream, "litmus_scene"), tmp_path)
 
 
-def test_probe_call_lists_compile_as_c_and_python(tmp_path: Path) -> None:
+def test_probe_streams_compile_as_c(tmp_path: Path) -> None:
     scene = rich_scene()
-    fb, _ = feedback_calls(scene)
-    parts = [to_c(fb, "feedback_probe"), to_c(point_calls(scene), "point_probe"),
-             to_c(image_calls(scene, (8, 8), "immediate"), "image_probe")]
-    for part in parts:
-        _gcc(part, tmp_path)
-    for calls in (fb, point_calls(scene), gl_calls(scene, "immediate")):
-        compile(to_python(calls), "<scene>", "exec")
+    for probe, opts in (("feedback", {}), ("point", {}), ("image", {"size": (8, 8), "style": "immediate"})):
+        ps = probe_stream(probe, scene, **opts)
+        _gcc(to_c(CallStream(ps.stream.calls, comment=read_back_text(ps)), f"{probe}_probe"), tmp_path)
+
+
+TRIP_SCENES = {"rich": rich_scene(), "default": Scene(vertices=TRI),
+               "two-sided directional": Scene(lights=(Light(index=2, position=(1, 1, 1, 0)),),
+                                              light_model=LightModel(two_side=True), vertices=TRI)}
+
+
+@pytest.mark.parametrize("style", ["arrays", "immediate"])
+@pytest.mark.parametrize("name", sorted(TRIP_SCENES))
+def test_scene_survives_stream_and_state_machine(name: str, style: str) -> None:
+    """scene -> stream -> oracle.glstate.execute -> the draw's scene: the same vertices, the same shading."""
+    scene = TRIP_SCENES[name]
+    ex = execute(scene_stream(scene, style))
+    assert not ex.errors and not ex.unmodelled
+    (draw,) = ex.draws
+    assert draw.primitive == scene.primitive and draw.judged == len(scene.vertices)
+    if style == "arrays":
+        assert np.array_equal(draw.scene.vertices.position, scene.vertices.position)
+    got, want = shade(draw.scene), shade(scene)
+    for face in ("front", "back"):
+        assert np.array_equal(got.face(face).primary, want.face(face).primary)
 
 
 colors = st.tuples(*[st.floats(-2, 2, width=32)] * 3, st.just(1.0))

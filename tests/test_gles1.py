@@ -20,10 +20,11 @@ from conformance.backends.gles1.fixed import NotFixed, fixed_scene, representabl
 from conformance.capabilities import GLES_11, capabilities_of
 from conformance.commands import main
 from conformance.feature_scenes import attenuation_position, diffuse, spot_exponent_direction
-from conformance.glcalls import GLCall, GLenum, state_calls
 from conformance.verdict.scene import judge_vertices
 from conformance.vocabulary import Status
+from oracle.calls import Call
 from oracle.scene import ColorMaterial, Light, LightModel, Scene, Vertices
+from oracle.scene_calls import state_calls
 
 FIXED_SPEC = "egl-gles1:driver=llvmpipe,calls=fixed"
 ONE_POINT = Vertices([(0.0, 0.0, 0.0, 1.0)], normal=[(0.0, 0.5, 0.75)])  # representable in 16.16
@@ -95,9 +96,8 @@ def test_fixed_point_numbers() -> None:
     fixed = fixed_scene(HALF_LIGHT.with_vertices([(0.1, 0.0, 0.0, 1.0)], normal=[(0.0, 0.6, 0.8)]))
     assert fixed is not None and representable(fixed.vertices.position) and representable(fixed.vertices.normal)
     assert fixed_scene(HALF_LIGHT.with_vertices([(40000.0, 0.0, 0.0, 1.0)])) is None
-    calls = translate([GLCall("glLightfv", (GLenum.light(0), GLenum.named("GL_DIFFUSE"), (0.5, 0.25, 1.0, 1.0)))],
-                      "fixed")
-    assert calls == [GLCall("glLightxv", (GLenum.light(0), GLenum.named("GL_DIFFUSE"), (32768, 16384, 65536, 65536)))]
+    calls = translate([Call("glLightfv", ("GL_LIGHT0", "GL_DIFFUSE", (0.5, 0.25, 1.0, 1.0)))], "fixed")
+    assert calls == [Call("glLightxv", ("GL_LIGHT0", "GL_DIFFUSE", (32768, 16384, 65536, 65536)))]
 
 
 SCENES = st.one_of(diffuse(), attenuation_position(), spot_exponent_direction()).map(fixed_scene).filter(

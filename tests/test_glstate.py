@@ -17,7 +17,6 @@ from hypothesis import strategies as st
 
 from conformance import feature_scenes as F
 from conformance import strategies as S
-from conformance.glcalls import ArrayRef, GLCall, GLenum, PointLoop, gl_calls, to_stream
 from oracle.calls import Call, CallStream, read_stream, write_stream
 from oracle.calls import call as c
 from oracle.examples import lecture_scenes
@@ -26,6 +25,7 @@ from oracle.glstate.errors import ERROR_CODES, ERROR_NAMES
 from oracle.lighting import shade
 from oracle.matrices import matrix
 from oracle.scene import IDENTITY, ColorMaterial, Light, Material, Materials, Scene, Vertices
+from oracle.scene_calls import scene_stream
 
 ROOT = Path(__file__).resolve().parents[1]
 E = c("glGetError")
@@ -63,7 +63,7 @@ def same_shading(a, b) -> bool:
 
 
 # ----------------------------------------------------------------------------------------------------------
-# round trip: Scene -> gl_calls -> stream -> execute -> the same shading
+# round trip: Scene -> scene_stream -> execute -> the same shading
 
 
 ROUND_TRIP = {"well_conditioned": S.well_conditioned_scenes, **S.DOMAINS, **F.FEATURE_STRATEGIES,
@@ -71,7 +71,7 @@ ROUND_TRIP = {"well_conditioned": S.well_conditioned_scenes, **S.DOMAINS, **F.FE
 
 
 def check_round_trip(scene: Scene, style: str) -> None:
-    ex = execute(to_stream(gl_calls(scene, style)))
+    ex = execute(scene_stream(scene, style))
     assert not ex.errors and not ex.unmodelled
     (draw,) = ex.draws
     assert draw.vertex_not_judged == "" and draw.pixel_not_judged == ""
@@ -106,7 +106,7 @@ def test_colour_material_history_is_resolved_into_the_material() -> None:
                                                (ColorMaterialStage("front", "diffuse", RED),)),
                   lights=(Light(index=0),), primitive="points",
                   vertices=Vertices([[0, 0, 0, 1]], [[0, 0, 1]], [GREEN]))
-    (draw,) = execute(to_stream(gl_calls(scene))).draws
+    (draw,) = execute(scene_stream(scene)).draws
     assert draw.scene.material.front.diffuse == RED
     assert draw.scene.color_material == ColorMaterial(True, "front", "ambient")
     assert same_shading(shade(draw.scene), shade(scene))
@@ -639,7 +639,7 @@ def test_unmodelled_calls_mark_what_they_may_affect() -> None:
 
 
 # ----------------------------------------------------------------------------------------------------------
-# shade_draw, to_stream
+# shade_draw, scene_stream
 
 
 def test_shade_draw_lights_each_segment_under_its_material() -> None:
@@ -655,16 +655,14 @@ def test_shade_draw_lights_each_segment_under_its_material() -> None:
     assert np.array_equal(got[1:], shade(one).front.primary)
 
 
-def test_to_stream_names_enums_and_gives_arrays_as_rows() -> None:
-    data = np.array([[0, 1, 2, 1], [3, 4, 5, 1]], dtype=np.float32)
-    stream = to_stream([GLCall("glLightf", (GLenum.light(9), GLenum.named("GL_SPOT_CUTOFF"), 45.0)),
-                        GLCall("glVertexPointer", (4, GLenum.named("GL_FLOAT"), 0, ArrayRef("positions", data))),
-                        GLCall("glTexCoordPointer", (4, GLenum.named("GL_FLOAT"), 0, ArrayRef("t", data)))])
-    assert stream.calls[0] == Call("glLightf", ("0x4009", "GL_SPOT_CUTOFF", 45.0))
-    assert stream.calls[1].args[3] == ((0, 1, 2, 1), (3, 4, 5, 1))
+def test_scene_stream_names_enums_and_gives_arrays_as_rows() -> None:
+    scene = Scene(lights=(Light(index=9, spot_cutoff=45.0),), primitive="points",
+                  vertices=Vertices([[0, 1, 2, 1], [3, 4, 5, 1]]))
+    stream = scene_stream(scene)
+    assert Call("glLightf", ("GL_LIGHT0 + 9", "GL_SPOT_CUTOFF", 45.0)) in stream.calls
+    (pointer,) = [c for c in stream.calls if c.name == "glVertexPointer"]
+    assert pointer.args[3] == ((0, 1, 2, 1), (3, 4, 5, 1))
     assert read_stream(write_stream(stream)) == stream
-    with pytest.raises(ValueError, match="PointLoop"):
-        to_stream([PointLoop(ArrayRef("m", np.zeros((1, 16), dtype=np.float32)))])
 
 
 # ----------------------------------------------------------------------------------------------------------

@@ -35,7 +35,7 @@ def open_backend(name_or_spec: str = DEFAULT_BACKEND, *, timeout_s: float = 60.0
                          "it can only run in a worker")
     from conformance.backends.isolation.worker import build
 
-    return build(spec.target, spec.name)
+    return build(spec.target, spec.name, spec.options)
 
 
 def list_backends(timeout_s: float = 30.0) -> list[dict[str, Any]]:

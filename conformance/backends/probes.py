@@ -23,28 +23,16 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from conformance.glcalls import (
-    ArrayRef,
-    GLCall,
-    GLenum,
-    OutBuffer,
-    PointLoop,
-    array_setup_calls,
-    draw_calls,
-    primitive_enum,
-    state_calls,
-)
+from conformance.glcalls import GLCall, legacy_calls
+from oracle.calls import Call, CallStream, call
 from oracle.matrices import column_major, matrix
 from oracle.scene import IDENTITY, Scene
+from oracle.scene_calls import array_calls, draw_calls, state_calls
 
 FEEDBACK_VERTEX_FLOATS = 12  # GL_4D_COLOR_TEXTURE: x y z w, r g b a, s t r q
 INSIDE = 0.999  # |ndc| below this counts as safely inside the clip volume
 POLYGON_PRIMITIVES = ("triangles", "triangle_strip", "triangle_fan", "quads", "quad_strip", "polygon")
 LINE_PRIMITIVES = ("lines", "line_strip", "line_loop")
-
-
-def _e(name: str) -> GLenum:
-    return GLenum.named(name)
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -166,23 +154,9 @@ def feedback_buffer_size(scene: Scene) -> int:
 
 
 def feedback_calls(scene: Scene) -> tuple[list[GLCall], FeedbackPlan]:
-    """The feedback probe: the scene's state under the plan's projection, each vertex tagged with its index
-    as texture coordinate (s = i), drawn in GL_FEEDBACK mode with GL_4D_COLOR_TEXTURE."""
-    plan = feedback_plan(scene)
-    n = len(scene.vertices)
-    index = np.zeros((n, 4), dtype=np.float32)
-    index[:, 0] = np.arange(n)
-    index[:, 3] = 1.0
-    size = feedback_buffer_size(scene)
-    calls = [
-        GLCall("glFeedbackBuffer", (size, _e("GL_4D_COLOR_TEXTURE"), OutBuffer("feedback", size))),
-        GLCall("glRenderMode", (_e("GL_FEEDBACK"),)),
-        *state_calls(scene, projection=plan.projection),
-        *array_setup_calls(scene, {"texcoords": index}),
-        GLCall("glDrawArrays", (primitive_enum(scene.primitive), 0, n)),
-        GLCall("glRenderMode", (_e("GL_RENDER"),)),
-    ]
-    return calls, plan
+    """The feedback probe's calls in the form the oracle backend's error emulation reads, and the plan."""
+    ps = probe_stream("feedback", scene)
+    return legacy_calls(ps.stream.calls), feedback_plan(scene)
 
 
 TOKENS = {0x0700: "pass_through", 0x0701: "point", 0x0702: "line", 0x0703: "polygon", 0x0704: "bitmap",
@@ -299,18 +273,18 @@ def point_matrices(scene: Scene) -> np.ndarray:
     return m.astype(np.float32)
 
 
+def point_draw_calls(scene: Scene) -> list[Call]:
+    """Vertex i alone as a GL_POINT under projection ``point_matrices(scene)[i]``: glLoadMatrixf and
+    glDrawArrays(GL_POINTS, i, 1) per vertex (the projection matrix mode current)."""
+    out = [call("glMatrixMode", "GL_PROJECTION")]
+    for i, m in enumerate(point_matrices(scene).tolist()):
+        out += [Call("glLoadMatrixf", (tuple(m),)), Call("glDrawArrays", ("GL_POINTS", i, 1))]
+    return out
+
+
 def point_calls(scene: Scene) -> list[GLCall]:
-    """The point probe: the scene's state (projection left identity), then one point per vertex."""
-    width, height = point_layout(len(scene.vertices))
-    point_scene = replace(scene, primitive="points", projection=IDENTITY)
-    return [
-        GLCall("glClearColor", (UNDRAWN, UNDRAWN, UNDRAWN, UNDRAWN)),
-        GLCall("glClear", (_e("GL_COLOR_BUFFER_BIT"),)),
-        *state_calls(point_scene, viewport=(0, 0, width, height)),
-        *array_setup_calls(point_scene),
-        GLCall("glMatrixMode", (_e("GL_PROJECTION"),)),
-        PointLoop(ArrayRef("probe_matrices", point_matrices(scene))),
-    ]
+    """The point probe's calls in the form the oracle backend's error emulation reads."""
+    return legacy_calls(probe_stream("point", scene).stream.calls)
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -325,11 +299,78 @@ def image_size(scene: Scene, size: tuple[int, int] | None) -> tuple[int, int]:
 
 
 def image_calls(scene: Scene, size: tuple[int, int] | None = None, style: str = "arrays") -> list[GLCall]:
-    """The image probe: clear to transparent black, the scene with its viewport at (0, 0, width, height)."""
-    width, height = image_size(scene, size)
-    return [
-        GLCall("glClearColor", (0.0, 0.0, 0.0, 0.0)),
-        GLCall("glClear", (_e("GL_COLOR_BUFFER_BIT"),)),
-        *state_calls(scene, viewport=(0, 0, width, height)),
-        *draw_calls(scene, style),
-    ]
+    """The image probe's calls in the form the oracle backend's error emulation reads."""
+    return legacy_calls(probe_stream("image", scene, size=size, style=style).stream.calls)
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Each probe's stream and what the worker reads back
+
+
+@dataclass(frozen=True)
+class ProbeStream:
+    """One probe's work for one scene: the call stream to execute from GL's initial state, and what to read.
+
+    ``read``: "feedback" (the stream in GL_FEEDBACK mode, GL_4D_COLOR_TEXTURE, into ``feedback_floats``
+    floats, each vertex tagged with its index), "float_pixels" (the point probe: a GL_RGBA32F framebuffer of
+    ``size``, cleared to ``clear``, read back after the stream) or "pixels" (the image probe: a GL_RGBA8
+    framebuffer, then a GL_RGBA32F one, cleared to ``clear``). ``query_at``: the scene's state is read back by
+    glGet just before that call (after the state calls, before the arrays), for ``lights``.
+    """
+
+    probe: str
+    stream: CallStream
+    read: str
+    vertices: int
+    query_at: int
+    lights: tuple[int, ...]
+    size: tuple[int, int] = (0, 0)
+    clear: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+    feedback_floats: int = 0
+    note: str = ""
+    supported: bool = True
+
+
+def probe_stream(probe: str, scene: Scene, *, size: tuple[int, int] | None = None,
+                 style: str = "arrays") -> ProbeStream:
+    """The stream the ``probe`` ("feedback", "point" or "image") sends for ``scene``, and what it reads back.
+
+    feedback: the scene's state under ``feedback_plan``'s projection, drawn with client arrays.
+    point: the scene's state with the projection left identity and the viewport the float framebuffer's, then
+    ``point_draw_calls``. image: the scene's state with its viewport at (0, 0, width, height) (``size`` or
+    the scene's viewport's), drawn as ``style`` says ("arrays" or "immediate").
+    """
+    lights = tuple(int(light.index) for light in scene.lights)
+    n = len(scene.vertices)
+    if probe == "feedback":
+        plan = feedback_plan(scene)
+        state = state_calls(scene, projection=plan.projection)
+        stream = CallStream((*state, *draw_calls(scene)), name="feedback probe")
+        return ProbeStream("feedback", stream, "feedback", n, len(state), lights,
+                           feedback_floats=feedback_buffer_size(scene) + 2, note=plan.note,
+                           supported=plan.supported)
+    if probe == "point":
+        width, height = point_layout(n)
+        point_scene = replace(scene, primitive="points", projection=IDENTITY)
+        state = state_calls(point_scene, viewport=(0, 0, width, height))
+        stream = CallStream((*state, *array_calls(point_scene), *point_draw_calls(scene)), name="point probe")
+        return ProbeStream("point", stream, "float_pixels", n, len(state), lights, size=(width, height),
+                           clear=(UNDRAWN,) * 4)
+    if probe == "image":
+        width, height = image_size(scene, size)
+        state = state_calls(scene, viewport=(0, 0, width, height))
+        stream = CallStream((*state, *draw_calls(scene, style)), name="image probe")
+        return ProbeStream("image", stream, "pixels", n, len(state), lights, size=(width, height))
+    raise ValueError(f"probe = {probe!r}: must be feedback, point or image")
+
+
+def read_back_text(ps: ProbeStream) -> str:
+    """One line for a C replay's comment: what the probe does around its stream and reads back."""
+    if ps.read == "feedback":
+        return (f"run in GL_FEEDBACK mode (glFeedbackBuffer({ps.feedback_floats}, GL_4D_COLOR_TEXTURE, buf), "
+                "each vertex tagged with its index as texture coordinate s); then glRenderMode(GL_RENDER) and "
+                "read the buffer")
+    width, height = ps.size
+    what = "a GL_RGBA32F" if ps.read == "float_pixels" else "a GL_RGBA8 (and a GL_RGBA32F)"
+    return (f"into {what} framebuffer of {width}x{height} cleared by glClearColor({', '.join(map(str, ps.clear))}) "
+            "and glClear(GL_COLOR_BUFFER_BIT); then glReadPixels")

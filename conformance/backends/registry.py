@@ -13,13 +13,16 @@ _MESA_EGL_VENDOR = "/usr/share/glvnd/egl_vendor.d/50_mesa.json"
 @dataclass(frozen=True)
 class BackendSpec:
     """How to start a backend: the class the worker builds (a Backend, or a GL context it wraps in
-    GLBackend), the environment it needs before OpenGL is imported, and whether it runs in a worker."""
+    GLBackend), the environment it needs before OpenGL is imported, whether it runs in a worker, and the
+    keyword arguments its constructor takes besides ``name`` (``options``: strings, e.g. GLES1Backend's
+    ``calls``)."""
 
     name: str
     target: str  # "package.module:Class"
     env: dict[str, str] = field(default_factory=dict)
     description: str = ""
     isolated: bool = True
+    options: dict[str, str] = field(default_factory=dict)
 
 
 def _mesa_egl(driver: str) -> dict[str, str]:
@@ -71,7 +74,8 @@ def resolve(name_or_spec: str) -> BackendSpec:
     from conformance.backends.gles1.spec import TARGET, is_gles1_spec, parse_spec
 
     if is_gles1_spec(name_or_spec):  # any GLES 1.1 implementation's own libraries: egl-gles1:egl=...,gles=...
-        return BackendSpec(name_or_spec, TARGET, *parse_spec(name_or_spec))
+        env, description, options = parse_spec(name_or_spec)
+        return BackendSpec(name_or_spec, TARGET, env, description, options=options)
     if ":" in name_or_spec:
         module, _, cls = name_or_spec.partition(":")
         if module and cls.isidentifier():

@@ -88,13 +88,12 @@ def _cmd_backends(args: argparse.Namespace) -> int:
 
 def _cmd_probe(args: argparse.Namespace) -> int:
     from conformance.backends.isolation.worker import checked_results
-    from conformance.backends.probes import feedback_calls, image_calls, image_size, point_calls
+    from conformance.backends.probes import image_size, probe_stream, read_back_text
     from conformance.backends.software.oracle import OracleBackend
     from conformance.commands.json_out import write_json
     from conformance.commands.scene_input import load_input_file
-    from conformance.glcalls import to_c
     from conformance.vocabulary import Status
-    from oracle.calls import CallStream
+    from oracle.calls import CallStream, to_c
 
     scene = load_input_file(args.scene, gl_ranges=False)  # a gl_errors case is out of GL's ranges on purpose
     if isinstance(scene, CallStream):
@@ -130,9 +129,8 @@ def _cmd_probe(args: argparse.Namespace) -> int:
         out["oracle_gl_errors"] = expected.gl_errors
     out["state"] = result.state
     if args.c:
-        calls = {"feedback": lambda: feedback_calls(scene)[0], "point": lambda: point_calls(scene),
-                 "image": lambda: image_calls(scene, size)}[args.probe]()
-        out["c"] = to_c(calls, f"litmus_{args.probe}_probe")
+        ps = probe_stream(args.probe, scene, size=size)
+        out["c"] = to_c(CallStream(ps.stream.calls, comment=read_back_text(ps)), f"litmus_{args.probe}_probe")
     write_json(sys.stdout, out)
     return 0 if verdict < Status.FAIL else 1
 

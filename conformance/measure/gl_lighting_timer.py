@@ -4,8 +4,8 @@
 
 Runs in a child process (the backend's environment, e.g. PYOPENGL_PLATFORM=osmesa, must be set before
 OpenGL is imported; ``GLLightingTimer`` starts one and asks it for timings). The scene is
-``conformance.measure.workloads.benchmark_scene``: its state calls come from conformance/glcalls.py, its vertices are
-drawn as GL_POINTS from client arrays into a small framebuffer, each draw timed to glFinish. The same draw
+``conformance.measure.workloads.benchmark_scene``: its state calls come from oracle/scene_calls.py, its
+vertices are drawn as GL_POINTS from client arrays into a small framebuffer, each draw timed to glFinish. The same draw
 with GL_LIGHTING off is timed alternately, so "lit minus unlit" is the lighting's own cost (vertex fetch,
 transform and the 16x16 point raster excluded). Alone, the child prints one JSON object: the renderer
 string and every draw's seconds; with ``--serve`` it answers each ``go`` line on standard input with one
@@ -37,9 +37,10 @@ def _setup(n_lights: int, n_vertices: int, backend: str):  # -> (draw(lit) -> se
     from OpenGL import GL
     from OpenGL.raw.GL.VERSION import GL_1_1 as raw11
 
-    from conformance.backends.desktop.glrun import Executor
-    from conformance.glcalls import array_setup_calls, state_calls
+    from conformance.backends.desktop.stream_run import StreamExecutor, unchecked
     from conformance.measure.workloads import benchmark_scene
+    from oracle.calls import CallStream
+    from oracle.scene_calls import array_calls, state_calls
 
     scene = benchmark_scene(n_lights, n_vertices)
     fbo = int(GL.glGenFramebuffers(1))
@@ -48,8 +49,11 @@ def _setup(n_lights: int, n_vertices: int, backend: str):  # -> (draw(lit) -> se
     GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rb)
     GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_RGBA32F, SIZE, SIZE)
     GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_RENDERBUFFER, rb)
-    ex = Executor()  # keeps the float32 arrays alive while GL holds pointers to them
-    ex.run([*state_calls(scene, viewport=(0, 0, SIZE, SIZE)), *array_setup_calls(scene)])
+    # the executor keeps the float32 arrays alive while GL holds pointers to them
+    ex = StreamExecutor(CallStream((*state_calls(scene, viewport=(0, 0, SIZE, SIZE)), *array_calls(scene))),
+                        feedback=False)
+    with unchecked():
+        ex.run()
     if ex.errors:
         raise RuntimeError(f"GL errors while setting up the benchmark scene: {ex.errors}")
 

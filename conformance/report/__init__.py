@@ -101,10 +101,11 @@ def _stream_c_source(stream: dict[str, Any], what: str) -> str:
 
 def _c_source(scene: dict[str, Any], what: str) -> str:
     try:
-        from conformance.glcalls import gl_calls, to_c
+        from oracle.calls import to_c
+        from oracle.scene_calls import scene_stream
         from oracle.scene_json import scene_from_json
 
-        return to_c(gl_calls(scene_from_json(scene, gl_ranges=False)), comment=what)
+        return to_c(scene_stream(scene_from_json(scene, gl_ranges=False), comment=what), "litmus_scene")
     except Exception as exc:  # the report must not die on one scene
         return f"/* C rendering unavailable: {type(exc).__name__}: {exc} */"
 

@@ -1,6 +1,6 @@
 """The calls probe on a real GL context (worker side): execute a CallStream call by call through PyOpenGL.
 
-``run_streams(backend, streams, size)`` runs each stream from GL's initial state (GLBackend._begin/_end, the
+``run_streams(backend, streams, size)`` runs each stream from GL's initial state (GLBackend.begin/end, the
 texture matrix reset too, the viewport at INITIAL_VIEWPORT) and isolates it from the next (``isolate``, after
 every pass, whether the stream ended or an exception cut it short): an unterminated glBegin or glNewList is
 ended, the matrix and attribute stacks go back to their depth, the display lists the stream named are
@@ -48,7 +48,7 @@ from conformance.backends.stream_feedback import (
     tag_rows,
 )
 from conformance.vocabulary import STREAM_PROBE
-from oracle.calls import SIGNATURES, Call, CallStream, enum_value
+from oracle.calls import SIGNATURES, Call, CallStream, enum_value, point_loop_at
 from oracle.scene import Scene
 
 INITIAL_VIEWPORT = Scene().viewport  # the "window" a stream starts in, as the oracle's state machine assumes
@@ -115,6 +115,36 @@ def unchecked() -> Iterator[None]:
 
 
 
+class GLApi:
+    """The entry points the executor calls and how it reads GL's answers: desktop GL through PyOpenGL's raw
+    functions. Another API dialect (conformance/backends/gles1/api.py: OpenGL ES 1.1) gives its own
+    functions, the signatures of its calls, its client arrays and its error read."""
+
+    desktop = True
+    signatures: dict[str, tuple[str, ...]] = SIGNATURES
+    client_arrays: tuple[tuple[int, int], ...] = ()
+
+    def __init__(self) -> None:
+        self.client_arrays = CLIENT_ARRAYS
+        self._functions: dict[str, Any] = {}
+
+    def function(self, name: str) -> Any:
+        """The ctypes entry point of ``name``, or None (a false one: PyOpenGL knows it, this context lacks it)."""
+        if name not in self._functions:
+            self._functions[name] = raw_function(name)
+        return self._functions[name]
+
+    def error_names(self) -> list[str]:
+        return error_names()
+
+    def integer(self, pname: int) -> int:
+        return _integer(pname)
+
+    def array_dtype(self, type_arg: Any) -> type:
+        """The element type of a gl*Pointer array, by its type argument (GL_FLOAT where it names none)."""
+        return ARRAY_DTYPES.get(type_arg if isinstance(type_arg, str) else "", np.float32)
+
+
 def _integer(pname: int) -> int:
     value = ctypes.c_int(0)
     GL_1_0.glGetIntegerv(pname, ctypes.byref(value))
@@ -133,7 +163,7 @@ def _is_plain(a: Any) -> bool:
 
 
 def _vector_dtype(name: str) -> type:
-    if name.endswith("iv"):
+    if name.endswith(("iv", "xv")) or name == "glLoadMatrixx":  # GLint, or OpenGL ES's GLfixed
         return np.int32
     if name.endswith("dv") or name in ("glLoadMatrixd", "glMultMatrixd"):
         return np.float64
@@ -154,12 +184,22 @@ class StreamExecutor:
     """Executes one CallStream on the current context, once; ``feedback`` adds the markers of pass 1.
 
     Subclasses change how single calls execute (faulty.py's deliberately wrong backends) by overriding
-    ``execute(k, call)``; ``in_begin``, ``compiling`` and ``stream`` say where the stream is.
+    ``execute(k, call)``; ``in_begin``, ``compiling`` and ``stream`` say where the stream is. ``api``: the
+    dialect the calls go through (desktop GL unless given).
+
+    With ``batch_points`` (the point probe's run, never marked for feedback), the per-vertex loop
+    (``oracle.calls.point_loop_at``: glLoadMatrix + glDrawArrays(GL_POINTS, i, 1) per vertex) runs as one
+    batch: the arrays are checked
+    once, the loop runs on raw entry points, and GL's errors are read once after it, recorded at its last call
+    with the loop's span.
     """
 
-    def __init__(self, stream: CallStream, feedback: bool = True):
+    def __init__(self, stream: CallStream, feedback: bool = True, api: GLApi | None = None,
+                 batch_points: bool = False):
         self.stream = stream
         self.feedback = feedback
+        self.batch_points = batch_points and not feedback
+        self.api = api if api is not None else GLApi()
         self.keep: list[Any] = []  # arrays GL holds pointers to, alive until the stream is done
         self.elements: dict[int, int] = {}  # address of an array litmus filled -> its element count
         self.errors: list[dict[str, Any]] = []
@@ -174,13 +214,14 @@ class StreamExecutor:
         self.k = -1
         self._tags = np.zeros((0, 4), dtype=np.float32)
         self._query = np.zeros(QUERY_FLOATS, dtype=np.uint32)
-        self._base_depths = (_integer(GL.GL_ATTRIB_STACK_DEPTH), _integer(GL.GL_CLIENT_ATTRIB_STACK_DEPTH))
+        self._base_depths = (self.api.integer(GL.GL_ATTRIB_STACK_DEPTH),
+                             self.api.integer(GL.GL_CLIENT_ATTRIB_STACK_DEPTH)) if self.api.desktop else (0, 0)
 
     # -- recording --------------------------------------------------------------------------------------
 
     def _record_errors(self, k: int, what: object, injected: bool = False,
                        span: tuple[int, int] | None = None) -> None:
-        for err in error_names():
+        for err in self.api.error_names():
             entry: dict[str, Any] = {"index": k, "call": str(what), "error": err}
             if span is not None:
                 entry["span"] = list(span)
@@ -193,24 +234,58 @@ class StreamExecutor:
 
     def inject(self, name: str, *args: Any) -> None:
         """One call of litmus's own, its errors (outside glBegin/glEnd) recorded as injected."""
-        raw_function(name)(*args)
+        self.api.function(name)(*args)
         if not self.in_begin:
             self._record_errors(self.k, _Injected(name, args), injected=True)
 
     # -- the stream -------------------------------------------------------------------------------------
 
-    def run(self) -> None:
-        for k, c in enumerate(self.stream.calls):
-            self.k = k
-            was_inside = self.in_begin
-            try:
-                self.execute(k, c)
-            except (TypeError, ValueError, OverflowError, ctypes.ArgumentError, gl_error.Error) as exc:
-                self.skip(k, c, f"not executed: its arguments cannot be passed to GL ({type(exc).__name__}: {exc})")
-            if c.name == "glEnd" and was_inside:
-                self._record_errors(k, c, span=(self.begin_index, k))
-            elif not self.in_begin:
-                self._record_errors(k, c)
+    def run(self, start: int = 0, stop: int | None = None) -> None:
+        """Execute calls ``start`` to ``stop`` (the end when None) and record their errors."""
+        calls = self.stream.calls
+        stop = len(calls) if stop is None else min(stop, len(calls))
+        k = start
+        while k < stop:
+            pairs = min(point_loop_at(calls, k), (stop - k) // 2) if self.batch_points and not self.in_begin \
+                and calls[k].name in ("glLoadMatrixf", "glLoadMatrixx") else 0
+            if pairs >= 2 and self._point_loop(k, pairs):
+                k += 2 * pairs
+                continue
+            self._run_one(k, calls[k])
+            k += 1
+
+    def _point_loop(self, k: int, pairs: int) -> bool:
+        """Calls k .. k + 2 pairs - 1, the point loop, as one batch; False (nothing run) if a draw may not run."""
+        calls = self.stream.calls
+        first = int(calls[k + 1].args[1])
+        if first < 0 or self._unsafe(first + pairs) is not None:
+            return False
+        fixed = calls[k].name == "glLoadMatrixx"
+        mats = np.ascontiguousarray([calls[k + 2 * j].args[0] for j in range(pairs)],
+                                    dtype=np.int32 if fixed else np.float32)
+        if mats.shape != (pairs, 16):
+            return False
+        self.keep.append(mats)
+        load, draw = self.api.function(calls[k].name), self.api.function("glDrawArrays")
+        points, base, size = _enum("GL_POINTS"), mats.ctypes.data, mats.itemsize * 16
+        self.k = k + 2 * pairs - 1
+        for j in range(pairs):
+            load(ctypes.c_void_p(base + size * j))
+            draw(points, first + j, 1)
+        self._record_errors(self.k, calls[self.k], span=(k, self.k))
+        return True
+
+    def _run_one(self, k: int, c: Call) -> None:
+        self.k = k
+        was_inside = self.in_begin
+        try:
+            self.execute(k, c)
+        except (TypeError, ValueError, OverflowError, ctypes.ArgumentError, gl_error.Error) as exc:
+            self.skip(k, c, f"not executed: its arguments cannot be passed to GL ({type(exc).__name__}: {exc})")
+        if c.name == "glEnd" and was_inside:
+            self._record_errors(k, c, span=(self.begin_index, k))
+        elif not self.in_begin:
+            self._record_errors(k, c)
 
     def finish(self) -> None:
         """End what the stream left open (its errors recorded at its last call), back to the base stacks."""
@@ -231,7 +306,7 @@ class StreamExecutor:
         if name == "glGetError":
             self.error_reads.append(k)
             return
-        sig = SIGNATURES.get(name)
+        sig = self.api.signatures.get(name)
         if sig is None:
             self._unmodelled(k, c)
             return
@@ -281,7 +356,9 @@ class StreamExecutor:
             return int(a)
         if kind == "float":
             return float(a)
-        if kind.startswith("floats"):
+        if kind == "fixed":
+            return int(a)
+        if kind.startswith(("floats", "fixeds")):
             v = np.zeros(16, dtype=_vector_dtype(name))  # GL reads as many as the parameter has: never past
             flat = np.asarray(a, dtype=np.float64).reshape(-1)[:16]
             v[:len(flat)] = flat
@@ -289,12 +366,12 @@ class StreamExecutor:
         raise AssertionError(kind)
 
     def _call(self, c: Call, sig: tuple[str, ...]) -> None:
-        raw_function(c.name)(*(self._convert(c.name, kind, a) for kind, a in zip(sig, c.args, strict=True)))
+        self.api.function(c.name)(*(self._convert(c.name, kind, a) for kind, a in zip(sig, c.args, strict=True)))
 
     def _pointer(self, c: Call) -> None:
         *head, rows = c.args
         type_arg = head[-2]
-        dtype = ARRAY_DTYPES.get(type_arg if isinstance(type_arg, str) else "", np.float32)
+        dtype = self.api.array_dtype(type_arg)
         try:
             data = np.asarray(rows, dtype=np.float64)
         except ValueError:
@@ -310,7 +387,7 @@ class StreamExecutor:
         self.keep.append(data)
         self.elements[data.ctypes.data] = len(data)
         args = [_enum(a) if j == len(head) - 2 else int(a) for j, a in enumerate(head)]
-        raw_function(c.name)(*args, ctypes.c_void_p(data.ctypes.data))
+        self.api.function(c.name)(*args, ctypes.c_void_p(data.ctypes.data))
 
     def _indices(self, c: Call) -> np.ndarray:
         _, count, type_arg, indices = c.args
@@ -322,13 +399,14 @@ class StreamExecutor:
 
     def _unsafe(self, needed: int) -> str | None:
         """Why an array draw reading elements 0..needed-1 must not run, or None."""
-        for array, pointer in CLIENT_ARRAYS:
+        enabled, pointer_of = self.api.function("glIsEnabled"), self.api.function("glGetPointerv")
+        for array, pointer in self.api.client_arrays:
             if array == GL.GL_TEXTURE_COORD_ARRAY and self.feedback:
                 continue  # replaced by the markers during the draw
-            if not GL_1_0.glIsEnabled(array):
+            if not enabled(array):
                 continue
             address = ctypes.c_void_p()
-            GL_1_1.glGetPointerv(pointer, ctypes.byref(address))
+            pointer_of(pointer, ctypes.byref(address))
             have = self.elements.get(address.value or 0)
             if have is None:
                 return f"an enabled client array (0x{array:04X}) holds no data litmus was given"
@@ -342,7 +420,7 @@ class StreamExecutor:
             needed = first + count if count > 0 and first >= 0 else 0
 
             def draw() -> None:
-                GL_1_1.glDrawArrays(mode, first, count)
+                self.api.function("glDrawArrays")(mode, first, count)
         else:
             mode, count, index_type = _enum(c.args[0]), int(c.args[1]), _enum(c.args[2])
             data = self._indices(c)
@@ -375,7 +453,7 @@ class StreamExecutor:
         buf = self._query
         buf[:] = _SENTINEL
         args = [_enum(a) for a in c.args]
-        raw_function(c.name)(*args, buf.ctypes.data_as(ctypes.c_void_p))
+        self.api.function(c.name)(*args, buf.ctypes.data_as(ctypes.c_void_p))
         written = np.flatnonzero(buf == _SENTINEL)
         n = int(written[0]) if len(written) else len(buf)
         self.queries.append({"index": k, "call": str(c), "value": [float(x) for x in buf[:n].view(np.float32)]})
@@ -384,7 +462,7 @@ class StreamExecutor:
         if c.name in PROBE_OWNED:
             self.skip(k, c, f"not executed: it would change {PROBE_OWNED[c.name]}")
             return
-        f = raw_function(c.name)
+        f = self.api.function(c.name)
         if f is None:
             self.skip(k, c, "not executed: not a GL function PyOpenGL knows")
             return
@@ -400,7 +478,7 @@ class StreamExecutor:
             return
         if c.name in ("glPopAttrib", "glPopClientAttrib") and not self.in_begin and self.compiling is None:
             which = 0 if c.name == "glPopAttrib" else 1
-            depth = _integer(GL.GL_ATTRIB_STACK_DEPTH if which == 0 else GL.GL_CLIENT_ATTRIB_STACK_DEPTH)
+            depth = self.api.integer(GL.GL_ATTRIB_STACK_DEPTH if which == 0 else GL.GL_CLIENT_ATTRIB_STACK_DEPTH)
             if depth <= self._base_depths[which]:
                 self.skip(k, c, "not executed: it would pop litmus's own entry of the attribute stack")
                 return
@@ -419,7 +497,7 @@ def _reset_current() -> None:
 
 
 def _prepare(backend: Any, viewport: tuple[int, int, int, int]) -> None:
-    backend._begin()
+    backend.begin()
     _reset_current()
     GL_1_0.glMatrixMode(GL.GL_TEXTURE)
     GL_1_0.glLoadIdentity()
@@ -430,7 +508,7 @@ def _prepare(backend: Any, viewport: tuple[int, int, int, int]) -> None:
 
 # -- isolation between streams ----------------------------------------------------------------------------
 #
-# Every pass runs between litmus's glPushAttrib and glPopAttrib (GLBackend._begin/_end), and that alone does
+# Every pass runs between litmus's glPushAttrib and glPopAttrib (GLBackend.begin/end), and that alone does
 # not isolate streams on Mesa 22.3 (tests/test_stream_isolation.py holds each case):
 # - its vbo module buffers glColor, glNormal, glTexCoord and glMaterial and copies them into GL's state only
 #   at its flush points; a value still buffered at glPopAttrib is copied over the restored one afterwards
@@ -775,7 +853,7 @@ def isolate(backend: Any, ex: StreamExecutor | None) -> str | None:
     try:
         if ex is not None:
             settle(ex)
-        backend._end()
+        backend.end()
         _drain()
         off = differences(backend, lists)
         if not off:
@@ -852,7 +930,7 @@ def _image_pass(backend: Any, stream: CallStream, executor: type[StreamExecutor]
 
 def run_stream(backend: Any, stream: CallStream, size: tuple[int, int] | None = None,
                executor: type[StreamExecutor] = StreamExecutor) -> ProbeResult:
-    """The calls probe for one stream on ``backend`` (a GLBackend: its _begin/_end and framebuffers)."""
+    """The calls probe for one stream on ``backend`` (a GLBackend: its begin/end and framebuffers)."""
     start = time.perf_counter()
     notes: list[str] = []  # what isolating the stream took, when more than popping litmus's entries
     with unchecked():

@@ -1,18 +1,19 @@
 """The probes on an OpenGL ES 1.1 context (worker side): point and image on 8-bit RGBA, state by glGet.
 
-``GLES1Backend`` makes its context current (gles1.py: EGL, EGL_CONTEXT_CLIENT_VERSION 1, the libraries the
-spec chose), then imports PyOpenGL's GLES1 bindings, so that they bind the chosen library. It runs the same
-call lists as the desktop backends (probes.py), rewritten into OpenGL ES 1.1's forms by gles1_calls.py, float
-or fixed point as LITMUS_GLES1_CALLS says. OpenGL ES 1.1 has no feedback mode and, here, no float colour
-buffer: the point probe draws its one-pixel points into an 8-bit GL_RGBA8_OES renderbuffer
-(GL_OES_framebuffer_object), so its colours come quantised (``state["color_bits"]`` = 8, which the judge
-adds one step of to the tolerance), and clamped to [0, 1].
+``GLES1Backend(name, calls="float")`` makes its context current (context.py: EGL, EGL_CONTEXT_CLIENT_VERSION
+1, the libraries the spec chose), then binds the GLES 1 library's entry points (api.py). It runs each probe's
+call stream (probes.py ``probe_stream``), rewritten into OpenGL ES 1.1's forms by calls.py, float or fixed
+point as ``calls`` says, with the one executor (conformance/backends/desktop/stream_run.py). What stays here
+is what ES has of its own: the framebuffer, the reset between scenes (ES 1.1 has no glPushAttrib) and the
+state read back. OpenGL ES 1.1 has no feedback mode and, here, no float colour buffer: the point probe draws
+its one-pixel points into an 8-bit GL_RGBA8_OES renderbuffer (GL_OES_framebuffer_object), so its colours come
+quantised (``state["color_bits"]`` = 8, which the judge adds one step of to the tolerance), and clamped to
+[0, 1].
 """
 
 from __future__ import annotations
 
 import ctypes
-import os
 import time
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -23,11 +24,12 @@ from conformance.backends.base import ProbeResult
 from conformance.backends.gles1.calls import NotExpressible, translate
 from conformance.backends.gles1.context import GLES1Context
 from conformance.backends.gles1.fixed import NotFixed
-from conformance.backends.gles1.spec import CALLS_ENV
-from conformance.backends.probes import image_calls, image_size, point_calls, point_layout
+from conformance.backends.gles1.spec import CALL_STYLES
+from conformance.backends.probes import ProbeStream, probe_stream
 from conformance.capabilities import GLES_11, capabilities_of
-from conformance.glcalls import ENUMS, ArrayRef, GLCall, GLenum, PointLoop
+from oracle.calls import ENUMS, Call, CallStream, call
 from oracle.scene import Scene
+from oracle.scene_calls import light_enum
 
 COLOR_BITS = 8
 GL_RGBA8_OES = 0x8058
@@ -41,7 +43,6 @@ LIGHT_SCALARS = ("spot_exponent", "spot_cutoff", "constant_attenuation", "linear
 MATERIAL_VECTORS = ("ambient", "diffuse", "specular", "emission")
 _UINT = ctypes.c_uint
 _UINT_P = ctypes.POINTER(ctypes.c_uint)
-_FLOAT_P = ctypes.POINTER(ctypes.c_float)
 
 
 def _enum(name: str) -> int:
@@ -98,19 +99,27 @@ class _Framebuffer:
 
 
 class GLES1Backend:
-    """The Backend protocol on an OpenGL ES 1.1 context: point and image probes, glGet state, no feedback."""
+    """The Backend protocol on an OpenGL ES 1.1 context: point and image probes, glGet state, no feedback.
 
-    def __init__(self, name: str = "egl-gles1"):
+    ``calls``: the entry points lighting state goes through, "float" (glLightfv & co.) or "fixed" (the 16.16
+    ``x`` forms, GL_FIXED arrays): the spec's ``calls=`` field (spec.py)."""
+
+    def __init__(self, name: str = "egl-gles1", calls: str = "float"):
+        if calls not in CALL_STYLES:
+            raise ValueError(f"calls = {calls!r}: must be one of {', '.join(CALL_STYLES)}")
         self.name = name
-        self.style = os.environ.get(CALLS_ENV, "float")
+        self.style = calls
         self.context = GLES1Context(name)
         import OpenGL
 
         OpenGL.ERROR_CHECKING = False  # every error is read after every call, and recorded
+        from OpenGL import platform
         from OpenGL.raw.GLES1.VERSION import GLES1_1_0  # only now: bound to the library the context chose
 
+        from conformance.backends.gles1.api import GLES1Api
+
         self.gl = GLES1_1_0
-        self.direct = _direct_functions()
+        self.api = GLES1Api(platform.PLATFORM.GLES1)
         self.fbo = _Framebuffer(self.context)
         self.max_lights = self._int(GL_MAX_LIGHTS)
         self.errors()
@@ -118,20 +127,12 @@ class GLES1Backend:
     # -- small GL helpers ---------------------------------------------------------------------------------
 
     def errors(self) -> list[int]:
-        out = []
-        for _ in range(16):
-            code = int(self.gl.glGetError())
-            if code == 0:
-                break
-            out.append(code)
-        return out
+        return self.api.error_codes()
 
     def _int(self, pname: int) -> int:
-        out = np.zeros(16, dtype=np.int32)
-        self.gl.glGetIntegerv(pname, out)
-        return int(out[0])
+        return self.api.integer(pname)
 
-    def _floats(self, getter: Callable[..., Any], *args: int) -> list[float]:
+    def _floats(self, getter: Callable[..., Any], *args: int) -> np.ndarray:
         out = np.zeros(16, dtype=np.float32)
         getter(*args, out)
         return out
@@ -140,66 +141,41 @@ class GLES1Backend:
         value = ctypes.cast(self.gl.glGetString(pname), ctypes.c_char_p).value
         return value.decode(errors="replace") if value else ""
 
-    # -- the run of one call list -------------------------------------------------------------------------
+    # -- one probe stream ---------------------------------------------------------------------------------
 
-    def _arg(self, a: Any) -> Any:
-        if isinstance(a, GLenum):
-            return a.value
-        if isinstance(a, tuple):
-            return np.asarray(a, dtype=np.int32 if all(isinstance(x, int) for x in a) else np.float32)
-        return a
+    def dialect_calls(self, calls: Sequence[Call]) -> list[Call]:
+        """A probe stream's calls in OpenGL ES 1.1's forms, this backend's style (NotExpressible / NotFixed
+        where there are none)."""
+        return translate(calls, self.style)
 
-    def _call(self, call: GLCall | PointLoop, keep: list[Any]) -> None:
-        gl = self.gl
-        if isinstance(call, PointLoop):
-            mats = np.ascontiguousarray(call.matrices.data, dtype=np.float32)
-            keep.append(mats)
-            for i in range(mats.shape[0]):
-                gl.glLoadMatrixf(ctypes.cast(mats.ctypes.data + 64 * i, _FLOAT_P))
-                gl.glDrawArrays(0x0000, i, 1)
-            return
-        if call.name in self.direct:
-            *head, last = call.args
-            data = np.ascontiguousarray(last.data if isinstance(last, ArrayRef) else self._arg(last))
-            keep.append(data)
-            self.direct[call.name](*(self._arg(a) for a in head), ctypes.c_void_p(data.ctypes.data))
-            return
-        getattr(gl, call.name)(*(self._arg(a) for a in call.args))
+    def _execute(self, ps: ProbeStream) -> tuple[list[dict], dict[str, Any], list[dict]]:
+        """Run the probe's stream in ES forms, every GL error after every call; the state is queried just
+        before the arrays. (errors, state, skipped calls)."""
+        from conformance.backends.desktop.stream_run import StreamExecutor
 
-    def _execute(self, scene: Scene, calls: Sequence[GLCall | PointLoop]) -> tuple[list[dict], dict[str, Any]]:
-        """Run the calls, every GL error after every call; the state is queried just before the arrays."""
-        from OpenGL.error import GLError
+        head = self.dialect_calls(ps.stream.calls[:ps.query_at])
+        tail = self.dialect_calls(ps.stream.calls[ps.query_at:])
+        ex = StreamExecutor(CallStream((*head, *tail), name=ps.stream.name), feedback=False, api=self.api,
+                            batch_points=True)
+        ex.run(0, len(head))
+        state = self.query_state(ps.lights)
+        ex.run(len(head))
+        return ex.errors, state, ex.skipped
 
-        from conformance.backends.desktop.gl_errors import ERROR_NAMES
-
-        keep: list[Any] = []
-        errors: list[dict] = []
-        state: dict[str, Any] = {}
-        for k, call in enumerate(calls):
-            if not state and getattr(call, "name", "") in ("glEnableClientState", "glNormal3x", "glColor4x"):
-                state = self.query_state(scene)
-            codes = []
-            try:
-                self._call(call, keep)
-            except GLError as exc:  # PyOpenGL's own check, where an earlier import left it on
-                codes.append(int(exc.err))
-            codes += self.errors()
-            errors += [{"call": str(call), "error": ERROR_NAMES.get(c, hex(c)), "index": k} for c in codes]
-        return errors, state or self.query_state(scene)
-
-    def query_state(self, scene: Scene) -> dict[str, Any]:
-        """What OpenGL ES 1.1 reports back; it has no local viewer or colour control to report."""
+    def query_state(self, indices: Sequence[int]) -> dict[str, Any]:
+        """What OpenGL ES 1.1 reports back for the lights ``indices``, the materials and the light model; it
+        has no local viewer or colour control to report."""
         gl = self.gl
         lights = {}
-        for light in scene.lights:
-            if 0 <= light.index < self.max_lights:
-                lt = ENUMS["GL_LIGHT0"] + int(light.index)
+        for index in indices:
+            if 0 <= index < self.max_lights:
+                lt = ENUMS["GL_LIGHT0"] + int(index)
                 entry: dict[str, Any] = {k: [float(v) for v in self._floats(gl.glGetLightfv, lt, _enum(k))[:4]]
                                          for k in LIGHT_VECTORS}
                 entry["spot_direction"] = entry["spot_direction"][:3]
                 entry.update({k: float(self._floats(gl.glGetLightfv, lt, _enum(k))[0]) for k in LIGHT_SCALARS})
                 entry["enabled"] = bool(gl.glIsEnabled(lt))
-                lights[int(light.index)] = entry
+                lights[int(index)] = entry
         material = {}
         for face in ("front", "back"):
             gl_face = _enum(face)
@@ -232,9 +208,10 @@ class GLES1Backend:
 
     def _initial_state(self) -> None:
         """Every lighting value a scene may set, back to its default (no state leaks from scene to scene)."""
-        keep: list[Any] = []
-        for call in translate(_all_defaults(self.max_lights)):
-            self._call(call, keep)
+        from conformance.backends.desktop.stream_run import StreamExecutor
+
+        StreamExecutor(CallStream(tuple(translate(_all_defaults(self.max_lights)))), feedback=False,
+                       api=self.api).run()
         gl = self.gl
         gl.glShadeModel(_enum("smooth"))
         gl.glFrontFace(_enum("ccw"))
@@ -264,26 +241,36 @@ class GLES1Backend:
         self.gl.glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, pixels)  # the buffer is ours
         return pixels.astype(np.float64) / 255.0
 
+    def _clear(self, color: tuple[float, float, float, float]) -> None:
+        self.api.function("glClearColor")(*color)
+        self.api.function("glClear")(ENUMS["GL_COLOR_BUFFER_BIT"])
+        self.errors()
+
     def _point(self, scene: Scene) -> ProbeResult:
-        n = len(scene.vertices)
-        width, height = point_layout(n)
-        calls = translate(point_calls(scene), self.style)
+        ps = probe_stream("point", scene)
+        width, height = ps.size
         if not self.fbo.bind(width, height):
             return ProbeResult("unsupported", "point", detail=f"no complete GL_RGBA8_OES framebuffer object of "
                                f"{width}x{height} (GL_OES_framebuffer_object)")
-        errors, state = self._execute(scene, calls)
-        colors = self._read(width, height).reshape(-1, 4)[:n]
+        self._clear(ps.clear)  # clamped to 0: an undrawn pixel reads black
+        errors, state, skipped = self._execute(ps)
+        colors = self._read(width, height).reshape(-1, 4)[:ps.vertices]
+        if skipped:
+            return ProbeResult("error", "point", gl_errors=errors, state=state, detail=_skipped(skipped))
         return ProbeResult("ok", "point", colors=colors, gl_errors=errors, state=state,
-                           detail=f"{n} one-pixel points in a {width}x{height} GL_RGBA8_OES framebuffer "
+                           detail=f"{ps.vertices} one-pixel points in a {width}x{height} GL_RGBA8_OES framebuffer "
                                   f"({self.style} entry points); front face; 8 bits per channel")
 
     def _image(self, scene: Scene, size: tuple[int, int] | None) -> ProbeResult:
-        width, height = image_size(scene, size)
-        calls = translate(image_calls(scene, size), self.style)
+        ps = probe_stream("image", scene, size=size)
+        width, height = ps.size
         if not self.fbo.bind(width, height):
             return ProbeResult("unsupported", "image", detail=f"no complete GL_RGBA8_OES framebuffer of "
                                f"{width}x{height}")
-        errors, state = self._execute(scene, calls)
+        self._clear(ps.clear)
+        errors, state, skipped = self._execute(ps)
+        if skipped:
+            return ProbeResult("error", "image", gl_errors=errors, state=state, detail=_skipped(skipped))
         return ProbeResult("ok", "image", image=self._read(width, height), gl_errors=errors, state=state,
                            detail="rows bottom-up (image[y, x] is window pixel (x, y)); GL_RGBA8_OES; no float "
                                   "image (no float colour buffer in OpenGL ES 1.1 here)")
@@ -291,7 +278,7 @@ class GLES1Backend:
     # -- the protocol -------------------------------------------------------------------------------------
 
     def describe(self) -> dict[str, Any]:
-        from conformance.backends.desktop.glrun import _mapped_libraries
+        from conformance.backends.desktop.glrun import mapped_libraries
 
         version = self._text(GL_VERSION)
         extensions = self._text(GL_EXTENSIONS).split()
@@ -304,7 +291,7 @@ class GLES1Backend:
                                  if self.fbo.available else "none: no GL_OES_framebuffer_object",
                 "float_render_target": "none: no extension offers a float colour buffer",
                 "libraries": {"PyOpenGL": __import__("OpenGL").__version__, "numpy": np.__version__,
-                              **_mapped_libraries()},
+                              **mapped_libraries()},
                 "platform": self.context.describe()}
         info["unsupported"] = dict(capabilities_of(info).lacks)
         self.errors()
@@ -329,44 +316,24 @@ class GLES1Backend:
         self.context.destroy()
 
 
-_DIRECT = {"glVertexPointer": (ctypes.c_int, ctypes.c_uint, ctypes.c_int, ctypes.c_void_p),
-           "glColorPointer": (ctypes.c_int, ctypes.c_uint, ctypes.c_int, ctypes.c_void_p),
-           "glTexCoordPointer": (ctypes.c_int, ctypes.c_uint, ctypes.c_int, ctypes.c_void_p),
-           "glNormalPointer": (ctypes.c_uint, ctypes.c_int, ctypes.c_void_p),
-           "glLightxv": (ctypes.c_uint, ctypes.c_uint, ctypes.c_void_p),
-           "glMaterialxv": (ctypes.c_uint, ctypes.c_uint, ctypes.c_void_p),
-           "glLightModelxv": (ctypes.c_uint, ctypes.c_void_p), "glLoadMatrixx": (ctypes.c_void_p,)}
-"""Entry points called straight from the GLES 1 library: PyOpenGL's array handling knows no GLfixed arrays."""
+def _skipped(skipped: list[dict]) -> str:
+    return "; ".join(f"call {s['index']} {s['call'][:80]}: {s['reason']}" for s in skipped[:3])
 
 
-def _direct_functions() -> dict[str, Any]:
-    from OpenGL import platform
-
-    out = {}
-    for name, argtypes in _DIRECT.items():
-        fn = getattr(platform.PLATFORM.GLES1, name)
-        fn.restype = None
-        fn.argtypes = list(argtypes)
-        out[name] = fn
-    return out
-
-
-def _all_defaults(max_lights: int) -> list[GLCall]:
+def _all_defaults(max_lights: int) -> list[Call]:
     """Calls that set every light's, material's and light model's value to GL's default, whatever it was."""
     from oracle.scene import Light, LightModel, Material
 
-    out: list[GLCall] = []
+    out: list[Call] = []
     for index in range(max_lights):
-        lt = GLenum.light(index)
+        lt = light_enum(index)
         d = Light(index=index)
-        for k in LIGHT_VECTORS:
-            value = getattr(d, k)
-            out.append(GLCall("glLightfv", (lt, GLenum.named(f"GL_{k.upper()}"), tuple(float(x) for x in value))))
-        out += [GLCall("glLightf", (lt, GLenum.named(f"GL_{k.upper()}"), float(getattr(d, k)))) for k in LIGHT_SCALARS]
+        out += [call("glLightfv", lt, f"GL_{k.upper()}", tuple(float(x) for x in getattr(d, k))) for k in LIGHT_VECTORS]
+        out += [call("glLightf", lt, f"GL_{k.upper()}", float(getattr(d, k))) for k in LIGHT_SCALARS]
     m = Material()
-    out += [GLCall("glMaterialfv", (GLenum.named("GL_FRONT_AND_BACK"), GLenum.named(f"GL_{k.upper()}"),
-                                    tuple(float(x) for x in getattr(m, k)))) for k in MATERIAL_VECTORS]
-    out.append(GLCall("glMaterialf", (GLenum.named("GL_FRONT_AND_BACK"), GLenum.named("GL_SHININESS"), 0.0)))
-    out.append(GLCall("glLightModelfv", (GLenum.named("GL_LIGHT_MODEL_AMBIENT"), tuple(LightModel().ambient))))
-    out.append(GLCall("glLightModeli", (GLenum.named("GL_LIGHT_MODEL_TWO_SIDE"), 0)))
+    out += [call("glMaterialfv", "GL_FRONT_AND_BACK", f"GL_{k.upper()}", tuple(float(x) for x in getattr(m, k)))
+            for k in MATERIAL_VECTORS]
+    out.append(call("glMaterialf", "GL_FRONT_AND_BACK", "GL_SHININESS", 0.0))
+    out.append(call("glLightModelfv", "GL_LIGHT_MODEL_AMBIENT", tuple(LightModel().ambient)))
+    out.append(call("glLightModeli", "GL_LIGHT_MODEL_TWO_SIDE", 0))
     return out

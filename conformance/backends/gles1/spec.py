@@ -23,7 +23,6 @@ from conformance.backends.gles1.context import EGL_ENV, GLES_ENV
 
 PREFIX = "egl-gles1"
 TARGET = "conformance.backends.gles1.run:GLES1Backend"
-CALLS_ENV = "LITMUS_GLES1_CALLS"
 FIELDS = ("egl", "gles", "calls", "platform", "driver", "env")
 CALL_STYLES = ("float", "fixed")
 
@@ -46,9 +45,9 @@ def _extra_env(spec: str, value: str) -> dict[str, str]:
     return out
 
 
-def parse_spec(spec: str) -> tuple[dict[str, str], str]:
-    """``egl-gles1[:field=value,...]`` -> the worker's environment and a description (the worker builds
-    TARGET); ValueError naming the field that is wrong."""
+def parse_spec(spec: str) -> tuple[dict[str, str], str, dict[str, str]]:
+    """``egl-gles1[:field=value,...]`` -> the worker's environment, a description, and the keyword arguments
+    of TARGET's constructor (``calls``); ValueError naming the field that is wrong."""
     _, _, rest = spec.partition(":")
     fields: dict[str, str] = {}
     for item in rest.split(",") if rest else ():
@@ -69,9 +68,8 @@ def parse_spec(spec: str) -> tuple[dict[str, str], str]:
     calls = fields.get("calls", "float")
     if calls not in CALL_STYLES:
         raise _problem(spec, "calls", f"= {calls!r}: must be one of {', '.join(CALL_STYLES)}")
-    env[CALLS_ENV] = calls
     if "driver" in fields:
         env["GALLIUM_DRIVER"] = fields["driver"]
     env.update(_extra_env(spec, fields["env"]) if "env" in fields else {})
     libs = ", ".join(f"{k} {fields[k]}" for k in ("egl", "gles") if k in fields) or "the system's EGL and GLES 1"
-    return env, f"OpenGL ES 1.1 through EGL: {libs}; {calls} entry points"
+    return env, f"OpenGL ES 1.1 through EGL: {libs}; {calls} entry points", {"calls": calls}

@@ -21,6 +21,7 @@ import argparse
 import contextlib
 import importlib
 import inspect
+import json
 import os
 import signal
 import subprocess
@@ -87,6 +88,8 @@ class WorkerBackend:
         env = {**os.environ, **self.spec.env}
         cmd = [sys.executable, "-m", "conformance.backends.isolation.worker", "--target", self.spec.target,
                "--name", self.spec.name, "--fds", f"{to_child_r},{from_child_w}", "--parent", str(os.getpid())]
+        if self.spec.options:
+            cmd += ["--options", json.dumps(self.spec.options)]
         self._proc = subprocess.Popen(cmd, env=env, pass_fds=(to_child_r, from_child_w), stdin=subprocess.DEVNULL,
                                       stdout=self._log, stderr=self._log, start_new_session=True)
         os.close(to_child_r)
@@ -320,8 +323,9 @@ def die_with_parent(parent: int) -> None:
         os._exit(1)
 
 
-def build(target: str, name: str) -> Any:
-    """Import ``module:Class`` and build it; a GL context class (no ``feedback``) is wrapped in GLBackend."""
+def build(target: str, name: str, options: dict[str, Any] | None = None) -> Any:
+    """Import ``module:Class`` and build it (with ``options`` as keyword arguments); a GL context class (no
+    ``feedback``) is wrapped in GLBackend."""
     module_name, _, cls_name = target.partition(":")
     try:
         module = importlib.import_module(module_name)
@@ -329,7 +333,7 @@ def build(target: str, name: str) -> Any:
     except (ImportError, AttributeError) as exc:
         raise BackendUnavailable(name, f"cannot import {target}: {exc}") from None
     params = inspect.signature(cls).parameters
-    obj = cls(name=name) if "name" in params else cls()
+    obj = cls(name=name, **(options or {})) if "name" in params else cls(**(options or {}))
     if hasattr(obj, "feedback"):
         return obj
     from conformance.backends.desktop.glrun import GLBackend  # only now: the context has loaded its platform
@@ -385,12 +389,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--name", required=True)
     parser.add_argument("--fds", required=True)
     parser.add_argument("--parent", type=int, default=0, help="the pid whose death ends this worker")
+    parser.add_argument("--options", default="{}", help="the backend constructor's keyword arguments (JSON)")
     args = parser.parse_args(argv)
     die_with_parent(args.parent)
     fd_in, fd_out = (int(x) for x in args.fds.split(","))
     os.dup2(2, 1)  # whatever a GL library prints goes to the log, never into litmus's pipe
     try:
-        backend = build(args.target, args.name)
+        backend = build(args.target, args.name, json.loads(args.options))
     except BackendUnavailable as exc:
         write_message(fd_out, {"type": "unavailable", "reason": exc.reason})
         return 0
