@@ -38,11 +38,12 @@ class GLES1Api(GLApi):
         super().__init__()
         self.library = library
         self.client_arrays = CLIENT_ARRAYS
+        self._bound: dict[str, Any] = {}
 
     def function(self, name: str) -> Any:
-        if name not in self._functions:
-            self._functions[name] = self._bind(name)
-        return self._functions[name]
+        if name not in self._bound:
+            self._bound[name] = self._bind(name)
+        return self._bound[name]
 
     def _bind(self, name: str) -> Any:
         if name in _OWN:
