@@ -94,7 +94,8 @@ def _clear(color: tuple[float, float, float, float]) -> None:
 def _read(width: int, height: int, fmt: int) -> np.ndarray:
     dtype, gl_type = (np.uint8, GL.GL_UNSIGNED_BYTE) if fmt == GL.GL_RGBA8 else (np.float32, GL.GL_FLOAT)
     out = np.empty((height, width, 4), dtype=dtype)
-    GL_1_0.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
+    if fmt == GL.GL_RGBA8:  # float rows are 4-aligned already; a pack alignment of 1 takes Mesa's slow path
+        GL_1_0.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
     GL_1_0.glReadPixels(0, 0, width, height, GL.GL_RGBA, gl_type, out.ctypes.data_as(ctypes.c_void_p))
     return out
 

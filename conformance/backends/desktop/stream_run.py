@@ -268,9 +268,10 @@ class StreamExecutor:
         self.keep.append(mats)
         load, draw = self.api.function(calls[k].name), self.api.function("glDrawArrays")
         points, base, size = _enum("GL_POINTS"), mats.ctypes.data, mats.itemsize * 16
+        pointer = ctypes.POINTER(ctypes.c_int32 if fixed else ctypes.c_float)
         self.k = k + 2 * pairs - 1
         for j in range(pairs):
-            load(ctypes.c_void_p(base + size * j))
+            load(ctypes.cast(base + size * j, pointer))
             draw(points, first + j, 1)
         self._record_errors(self.k, calls[self.k], span=(k, self.k))
         return True
