@@ -11,8 +11,17 @@ import pytest
 
 from conformance.backends import BackendUnavailable, open_backend
 from conformance.backends.base import ProbeResult
-from conformance.backends.isolation.wire import WireError, decode_result, encode_result, read_message, write_message
+from conformance.backends.isolation.wire import (
+    WireError,
+    decode_probe_stream,
+    decode_result,
+    encode_probe_stream,
+    encode_result,
+    read_message,
+    write_message,
+)
 from conformance.backends.isolation.worker import WorkerBackend
+from conformance.backends.probes import probe_stream
 from conformance.backends.registry import BackendSpec
 from conformance.backends.software import faulty as F
 from oracle.lighting import shade
@@ -100,6 +109,21 @@ def test_results_survive_the_wire_exactly() -> None:
     os.close(write_fd)
     np.testing.assert_array_equal(back.colors, r.colors)
     assert back.vertex_index.dtype == np.int64 and back.state == r.state and back.gl_errors == r.gl_errors
+
+
+@pytest.mark.parametrize("probe", ["feedback", "point", "image"])
+def test_probe_streams_survive_the_wire_exactly(probe: str) -> None:
+    """Client arrays and the point loop's matrices travel as .npy arrays and come back as the same calls."""
+    big = scene(5.0, "points").with_vertices([[0.1 * i, 1 / 3, 0, 1] for i in range(7)])
+    ps = probe_stream(probe, big, size=(8, 8))
+    head, arrays = encode_probe_stream(ps, "s3.")
+    assert arrays and all(name.startswith("s3.") for name in arrays)
+    if probe == "point":
+        assert sum(1 for c in head["stream"]["calls"] if c[0] == "glLoadMatrixf") == 0  # one loop entry instead
+    r, w = os.pipe()
+    write_message(w, {"probe_streams": [head]}, arrays)
+    got_head, got_arrays = read_message(r)
+    assert decode_probe_stream(got_head["probe_streams"][0], got_arrays) == ps
 
 
 def test_the_wire_refuses_pickles() -> None:

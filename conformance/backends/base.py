@@ -8,6 +8,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from conformance.backends.probes import ProbeStream
 from conformance.vocabulary import PROBE_STATUSES, PROBES, STREAM_PROBE
 from oracle.calls import CallStream
 from oracle.scene import Scene
@@ -83,17 +84,30 @@ class Backend(Protocol):
 PROBE_METHODS = {"feedback": "feedback", "point": "point_probe", "image": "image", STREAM_PROBE: "calls"}
 """Probe name -> the Backend method that runs it. ``calls`` is optional: a backend without it answers
 "unsupported" to the call-stream probe."""
+PROBE_STREAMS_METHOD = "run_probe_streams"
+"""The optional method that runs the feedback, point and image probes from their streams (``ProbeStream``s,
+probes.probe_stream): a GL backend has it, so the parent builds each scene's stream and the wire carries it."""
 
 
-def run_probe(backend: Backend, probe: str, scenes: Sequence[Scene] | Sequence[CallStream],
+def takes_probe_streams(backend: Any) -> bool:
+    return callable(getattr(backend, PROBE_STREAMS_METHOD, None))
+
+
+def run_probe(backend: Backend, probe: str, scenes: Sequence[Scene] | Sequence[CallStream] | Sequence[ProbeStream],
               **opts: Any) -> list[ProbeResult]:
-    """Run one probe through ``backend``: one ProbeResult per scene (per CallStream for the "calls" probe), in
-    order.
+    """Run one probe through ``backend``: one ProbeResult per scene (per CallStream for the "calls" probe, per
+    ProbeStream where the scene's probe stream was built already), in order.
 
-    ``opts`` go to the method: ``size=(W, H)`` for the image and calls probes, the feedback probe's own options.
+    ``opts`` go to the method: ``size=(W, H)`` for the image and calls probes, the feedback probe's own options
+    (a ProbeStream holds its own).
     """
     if probe not in PROBE_METHODS:
         raise ValueError(f"probe = {probe!r}: must be one of {tuple(PROBE_METHODS)}")
+    if scenes and isinstance(scenes[0], ProbeStream):
+        if not takes_probe_streams(backend):
+            return [ProbeResult("unsupported", probe, detail=f"backend {backend.name} takes scenes, not probe "
+                                "streams") for _ in scenes]
+        return getattr(backend, PROBE_STREAMS_METHOD)(list(scenes))
     method = getattr(backend, PROBE_METHODS[probe], None) if probe == STREAM_PROBE else \
         getattr(backend, PROBE_METHODS[probe])
     if method is None:

@@ -23,7 +23,7 @@ from OpenGL.raw.GL.VERSION import GL_1_0 as raw10  # noqa: E402
 
 from conformance.backends.base import ProbeResult  # noqa: E402
 from conformance.backends.desktop.gl_errors import error_codes  # noqa: E402
-from conformance.backends.probes import probe_stream  # noqa: E402
+from conformance.backends.probes import ProbeStream, probe_stream  # noqa: E402
 from oracle.calls import CallStream  # noqa: E402
 from oracle.scene import Scene  # noqa: E402
 
@@ -145,11 +145,15 @@ class GLBackend:
         error_codes()
 
     def _probe(self, probe: str, scenes: Sequence[Scene], **opts: Any) -> list[ProbeResult]:
-        from conformance.backends.desktop.probe_run import run_probe_stream
-
-        return [run_probe_stream(self, probe_stream(probe, s, **opts)) for s in scenes]
+        return self.run_probe_streams([probe_stream(probe, s, **opts) for s in scenes])
 
     # -- the protocol -----------------------------------------------------------------------------------
+
+    def run_probe_streams(self, streams: Sequence[ProbeStream]) -> list[ProbeResult]:
+        """The feedback, point or image probe from each scene's probe stream (probes.probe_stream)."""
+        from conformance.backends.desktop.probe_run import run_probe_stream
+
+        return [run_probe_stream(self, ps) for ps in streams]
 
     def feedback(self, scenes: Sequence[Scene], **opts: Any) -> list[ProbeResult]:
         return self._probe("feedback", scenes)

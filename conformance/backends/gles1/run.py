@@ -219,7 +219,7 @@ class GLES1Backend:
         gl.glNormal3f(0.0, 0.0, 1.0)
         self.errors()
 
-    def _one(self, probe: str, scene: Scene, work: Callable[[], ProbeResult]) -> ProbeResult:
+    def _one(self, probe: str, work: Callable[[], ProbeResult]) -> ProbeResult:
         start = time.perf_counter()
         self._reset()
         self._initial_state()
@@ -246,8 +246,7 @@ class GLES1Backend:
         self.api.function("glClear")(ENUMS["GL_COLOR_BUFFER_BIT"])
         self.errors()
 
-    def _point(self, scene: Scene) -> ProbeResult:
-        ps = probe_stream("point", scene)
+    def _point(self, ps: ProbeStream) -> ProbeResult:
         width, height = ps.size
         if not self.fbo.bind(width, height):
             return ProbeResult("unsupported", "point", detail=f"no complete GL_RGBA8_OES framebuffer object of "
@@ -261,8 +260,7 @@ class GLES1Backend:
                            detail=f"{ps.vertices} one-pixel points in a {width}x{height} GL_RGBA8_OES framebuffer "
                                   f"({self.style} entry points); front face; 8 bits per channel")
 
-    def _image(self, scene: Scene, size: tuple[int, int] | None) -> ProbeResult:
-        ps = probe_stream("image", scene, size=size)
+    def _image(self, ps: ProbeStream) -> ProbeResult:
         width, height = ps.size
         if not self.fbo.bind(width, height):
             return ProbeResult("unsupported", "image", detail=f"no complete GL_RGBA8_OES framebuffer of "
@@ -300,16 +298,22 @@ class GLES1Backend:
     def context_lost(self) -> str | None:
         return self.context.lost()
 
-    def feedback(self, scenes: Sequence[Scene], **opts: Any) -> list[ProbeResult]:
+    def run_probe_streams(self, streams: Sequence[ProbeStream]) -> list[ProbeResult]:
+        """The point or image probe from each scene's probe stream (probes.probe_stream); no feedback."""
         from conformance.capabilities import GLES_11_LACKS
 
-        return [ProbeResult("unsupported", "feedback", detail=GLES_11_LACKS["feedback"]) for _ in scenes]
+        runs = {"point": self._point, "image": self._image}
+        return [ProbeResult("unsupported", ps.probe, detail=GLES_11_LACKS["feedback"]) if ps.probe not in runs
+                else self._one(ps.probe, lambda ps=ps: runs[ps.probe](ps)) for ps in streams]
+
+    def feedback(self, scenes: Sequence[Scene], **opts: Any) -> list[ProbeResult]:
+        return self.run_probe_streams([probe_stream("feedback", s) for s in scenes])
 
     def point_probe(self, scenes: Sequence[Scene]) -> list[ProbeResult]:
-        return [self._one("point", s, lambda s=s: self._point(s)) for s in scenes]
+        return self.run_probe_streams([probe_stream("point", s) for s in scenes])
 
     def image(self, scenes: Sequence[Scene], size: tuple[int, int] | None = None) -> list[ProbeResult]:
-        return [self._one("image", s, lambda s=s: self._image(s, size)) for s in scenes]
+        return self.run_probe_streams([probe_stream("image", s, size=size) for s in scenes])
 
     def close(self) -> None:
         self.fbo.release()

@@ -19,7 +19,8 @@ from typing import Any
 import numpy as np
 
 from conformance.backends.base import ARRAY_FIELDS, INDEX_FIELDS, ProbeResult
-from oracle.calls import Call, CallStream, stream_to_json
+from conformance.backends.probes import ProbeStream
+from oracle.calls import Call, CallStream, point_loop_at, stream_to_json
 from oracle.scene import Scene, Vertices
 from oracle.scene_json import scene_from_json, scene_to_json
 
@@ -133,6 +134,68 @@ def decode_stream(data: dict[str, Any]) -> CallStream:
     calls = tuple(Call(str(entry[0]), tuple(_stream_arg(a) for a in entry[1:])) for entry in data.get("calls", []))
     return CallStream(calls, name=str(data.get("name", "")), comment=str(data.get("comment", "")),
                       meta=dict(data.get("meta") or {}))
+
+
+ARRAY_REF = "litmus.npy:"
+"""An argument that names one of the message's .npy arrays: a client array's rows."""
+POINT_LOOP = "litmus.point_loop"
+"""A call standing for the point probe's loop: (load function, its matrices' array, the first vertex)."""
+_PROBE_FIELDS = ("probe", "read", "vertices", "query_at", "lights", "size", "clear", "feedback_floats", "note",
+                 "supported")
+
+
+def _is_rows(a: Any) -> bool:
+    return isinstance(a, tuple) and bool(a) and all(isinstance(r, tuple) and len(r) == len(a[0]) for r in a)
+
+
+def encode_probe_stream(ps: ProbeStream, prefix: str) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """A probe's stream and read-back description: its calls as JSON, with every client array and the point
+    loop's matrices lifted out as .npy arrays (exact float64; the loop as one call, ``POINT_LOOP``)."""
+    arrays: dict[str, np.ndarray] = {}
+    calls = ps.stream.calls
+    out: list[Call] = []
+    k = 0
+    while k < len(calls):
+        c = calls[k]
+        pairs = point_loop_at(calls, k) if c.name in ("glLoadMatrixf", "glLoadMatrixx") else 0
+        if pairs >= 2:
+            name = f"{prefix}loop{k}"
+            arrays[name] = np.asarray([calls[k + 2 * j].args[0] for j in range(pairs)], dtype=np.float64)
+            out.append(Call(POINT_LOOP, (c.name, ARRAY_REF + name, int(calls[k + 1].args[1]))))
+            k += 2 * pairs
+            continue
+        args = []
+        for j, a in enumerate(c.args):
+            if _is_rows(a):
+                name = f"{prefix}a{k}.{j}"
+                arrays[name] = np.asarray(a, dtype=np.float64)
+                args.append(ARRAY_REF + name)
+            else:
+                args.append(a)
+        out.append(Call(c.name, tuple(args)))
+        k += 1
+    head = {f: list(getattr(ps, f)) if isinstance(getattr(ps, f), tuple) else getattr(ps, f) for f in _PROBE_FIELDS}
+    head["stream"] = stream_to_json(CallStream(tuple(out), name=ps.stream.name))
+    return head, arrays
+
+
+def decode_probe_stream(head: dict[str, Any], arrays: dict[str, np.ndarray]) -> ProbeStream:
+    """The probe stream ``encode_probe_stream`` sent, its calls as they were."""
+    def arg(a: Any) -> Any:
+        if isinstance(a, str) and a.startswith(ARRAY_REF):
+            return tuple(tuple(row) for row in arrays[a[len(ARRAY_REF):]].tolist())
+        return a
+
+    calls: list[Call] = []
+    for c in decode_stream(head["stream"]).calls:
+        if c.name == POINT_LOOP:
+            load, ref, first = c.args
+            for j, m in enumerate(arrays[str(ref)[len(ARRAY_REF):]].tolist()):
+                calls += [Call(str(load), (tuple(m),)), Call("glDrawArrays", ("GL_POINTS", int(first) + j, 1))]
+        else:
+            calls.append(Call(c.name, tuple(arg(a) for a in c.args)))
+    fields_ = {f: tuple(head[f]) if isinstance(head[f], list) else head[f] for f in _PROBE_FIELDS}
+    return ProbeStream(stream=CallStream(tuple(calls), name=str(head["stream"].get("name", ""))), **fields_)
 
 
 def _plain(x: Any) -> Any:

@@ -31,19 +31,22 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-from conformance.backends.base import PROBE_METHODS, BackendUnavailable, ProbeResult, run_probe
+from conformance.backends.base import PROBE_METHODS, BackendUnavailable, ProbeResult, run_probe, takes_probe_streams
 from conformance.backends.isolation.wire import (
     WireError,
     WireTimeout,
+    decode_probe_stream,
     decode_result,
     decode_scene,
     decode_stream,
+    encode_probe_stream,
     encode_result,
     encode_scene,
     encode_stream,
     read_message,
     write_message,
 )
+from conformance.backends.probes import ProbeStream, probe_stream
 from conformance.backends.registry import BackendSpec
 from conformance.vocabulary import STREAM_PROBE
 from oracle.calls import CallStream
@@ -53,8 +56,9 @@ STDERR_TAIL = 2000
 START_TIMEOUT_S = 60.0
 """How long a worker may take to import its GL library and build the backend before it is a failure to start."""
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
-Item = Scene | CallStream
-"""What one request holds a batch of: scenes for the scene probes, call streams for the calls probe."""
+Item = Scene | CallStream | ProbeStream
+"""What one request holds a batch of: scenes for the scene probes (their probe streams, where the worker's
+backend runs those), call streams for the calls probe."""
 
 
 class _Failure(Exception):
@@ -73,6 +77,7 @@ class WorkerBackend:
         self.timeout_s = timeout_s
         self.start_timeout_s = start_timeout_s
         self.restarts = 0
+        self.takes_probe_streams = False  # what the worker's backend said at its start
         self._busy = False  # a request was sent and its answer not yet read to the end
         self._proc: subprocess.Popen | None = None
         self._info: dict[str, Any] | None = None
@@ -107,6 +112,7 @@ class WorkerBackend:
         if head.get("type") != "ready":
             self._kill()
             raise BackendUnavailable(self.name, f"the worker said {head!r} instead of 'ready'")
+        self.takes_probe_streams = bool(head.get("probe_streams"))
 
     def _stderr_tail(self) -> str:
         try:
@@ -211,10 +217,12 @@ class WorkerBackend:
             if isinstance(item, CallStream):
                 heads.append(encode_stream(item))
                 continue
-            head, arr = encode_scene(item, f"s{k}.")
+            head, arr = encode_probe_stream(item, f"s{k}.") if isinstance(item, ProbeStream) else \
+                encode_scene(item, f"s{k}.")
             heads.append(head)
             arrays.update(arr)
-        key = "streams" if probe == STREAM_PROBE else "scenes"
+        key = "streams" if probe == STREAM_PROBE else \
+            "probe_streams" if scenes and isinstance(scenes[0], ProbeStream) else "scenes"
         results: list[ProbeResult] = []
         self._busy = True  # until the answer is read whole or the worker is given up: left set by an interrupt
         try:
@@ -277,14 +285,20 @@ class WorkerBackend:
                             for _ in scenes[len(results):]]
         return results
 
+    def _items(self, probe: str, scenes: Sequence[Scene], **opts: Any) -> list[Item]:
+        """The scenes, or each scene's probe stream where the worker's backend runs those."""
+        if not self.takes_probe_streams:
+            return list(scenes)
+        return [probe_stream(probe, s, **opts) for s in scenes]
+
     def feedback(self, scenes: Sequence[Scene], **opts: Any) -> list[ProbeResult]:
-        return self._run("feedback", scenes, opts)
+        return self._run("feedback", self._items("feedback", scenes), opts)
 
     def point_probe(self, scenes: Sequence[Scene]) -> list[ProbeResult]:
-        return self._run("point", scenes, {})
+        return self._run("point", self._items("point", scenes), {})
 
     def image(self, scenes: Sequence[Scene], size: tuple[int, int] | None = None) -> list[ProbeResult]:
-        return self._run("image", scenes, {"size": list(size) if size else None})
+        return self._run("image", self._items("image", scenes, size=size), {"size": list(size) if size else None})
 
     def calls(self, streams: Sequence[CallStream], size: tuple[int, int] | None = None) -> list[ProbeResult]:
         """The call-stream probe; a worker whose backend has no ``calls`` answers "unsupported"."""
@@ -359,9 +373,11 @@ def _serve(backend: Any, fd_in: int, fd_out: int) -> None:
         if opts.get("size") is not None:
             opts["size"] = tuple(opts["size"])
         streams = probe == STREAM_PROBE
-        for k, item_head in enumerate(head.get("streams" if streams else "scenes", [])):
+        key = "streams" if streams else "probe_streams" if "probe_streams" in head else "scenes"
+        for k, item_head in enumerate(head.get(key, [])):
             try:
-                item = decode_stream(item_head) if streams else decode_scene(item_head, arrays, f"s{k}.")
+                item = decode_stream(item_head) if streams else decode_probe_stream(item_head, arrays) \
+                    if key == "probe_streams" else decode_scene(item_head, arrays, f"s{k}.")
                 if probe not in PROBE_METHODS:
                     result = ProbeResult("unsupported", "feedback", detail=f"unknown probe {probe!r}")
                 else:
@@ -402,7 +418,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:
         write_message(fd_out, {"type": "unavailable", "reason": f"{type(exc).__name__}: {exc}"})
         return 0
-    write_message(fd_out, {"type": "ready"})
+    write_message(fd_out, {"type": "ready", "probe_streams": takes_probe_streams(backend)})
     _serve(backend, fd_in, fd_out)
     return 0
 
