@@ -163,12 +163,11 @@ def probe_verdict(scene: Any, probe: str, result: Any, expected: Any) -> tuple[A
     """The verdict ``litmus run`` gives this result (conformance.verdict.scene), and what is wrong, if anything.
 
     A scene outside GL's ranges (the gl_errors feature's) must raise exactly the errors GL 2.1 requires (the
-    oracle's, which emulates them) and then light as the scene with those calls rejected.
+    oracle's state machine's) and then light as the scene with those calls rejected (``scene_as_drawn``).
     """
     from dataclasses import replace
 
-    from conformance.backends.probes import feedback_calls, image_calls, point_calls
-    from conformance.backends.software.oracle import emulate_errors
+    from conformance.backends.software.oracle import scene_as_drawn
     from conformance.verdict.scene import judge_image, judge_vertices
     from conformance.vocabulary import Status
     from oracle.gl_ranges import gl_range_problems
@@ -180,9 +179,7 @@ def probe_verdict(scene: Any, probe: str, result: Any, expected: Any) -> tuple[A
             got = sorted((e.get("error"), e.get("call")) for e in result.gl_errors)
             if result.status in ("ok", "gl-error") and got != want:
                 return Status.FAIL, f"GL errors {got or 'none'}; GL 2.1 requires {want or 'none'}"
-            calls = {"feedback": lambda: feedback_calls(scene)[0], "point": lambda: point_calls(scene),
-                     "image": lambda: image_calls(scene, None)}[probe]()
-            judged = emulate_errors(scene, calls)[0]
+            judged = scene_as_drawn(scene)
             if result.status == "gl-error":
                 result = replace(result, status="ok")
         judgement = judge_image(judged, result) if probe == "image" else judge_vertices(judged, result)

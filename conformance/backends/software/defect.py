@@ -29,13 +29,14 @@ then summed again from the edited terms as GL 2.1's equation sums them (``colour
 
 from __future__ import annotations
 
-from collections.abc import Callable, Collection, Sequence
+from collections.abc import Callable, Collection
 from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
-from conformance.backends.software.oracle import OracleBackend, emulate_errors, oracle_state
+from conformance.backends.software.oracle import OracleBackend
+from oracle.glstate.machine import Draw
 from oracle.lighting import shade
 from oracle.scene import MAX_LIGHTS, Scene
 from oracle.shading import FaceShading, Shading, Terms
@@ -88,10 +89,10 @@ class DefectBackend(OracleBackend):
         lit = self.transform_scene(scene)
         return self.transform_output(lit, shade(lit, specular=self.specular, deviations=self.deviations))
 
-    def _prepare(self, scene: Scene, calls: Sequence[Any]) -> tuple[Scene, list[dict], dict, Shading]:
-        """The oracle backend's hook for every scene probe: GL's errors and state, the defect's colours."""
-        fixed, errors = emulate_errors(scene, calls, self.max_lights)
-        return fixed, errors, oracle_state(fixed, self.max_lights), self.shade(fixed)
+    def draw_shading(self, draw: Draw) -> Shading:
+        """The oracle backend's hook for every scene probe: the defect's colours for the scene the state machine
+        drew (GL's errors, state, faces and window coordinates stay the machine's)."""
+        return self.shade(draw.scene)
 
 
 def each_face(shading: Shading, change: Callable[[str, FaceShading], FaceShading]) -> Shading:

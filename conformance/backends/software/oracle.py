@@ -1,22 +1,25 @@
 """litmus's own oracle wrapped as a Backend: what an exact GL would return to each probe.
 
-It must pass every check the suite makes (the suite's sanity check), so it emulates the GL behaviour the
-probes observe: GL_INVALID_VALUE / GL_INVALID_ENUM for out-of-range calls (the value is then left as it
-was, GL's default), the feedback projection and primitive order, front/back selection by window-space
-area, flat shading's provoking vertex, and a small rasteriser for the image probe (pixel centres,
-perspective-correct interpolation; edge pixels are not modelled exactly, as the judges look at interior
-pixels only). Pure Python: it also shows that a third-party backend needs no GL at all.
+It must pass every check the suite makes (the suite's sanity check). Every probe runs its calls on the
+oracle's state machine (``oracle.glstate.machine.execute``), which gives the GL errors the calls raise (an
+erroneous call leaves its state as it was), the state glGet* reads, and each draw's Scene and shading
+(``shade_draw``). A scene probe's calls reach the machine through one adapter, ``probe_stream``. On top of
+the machine the backend models what the probes observe: the feedback projection and primitive order,
+front/back selection by window-space area, culling, flat shading's provoking vertex, and a small rasteriser
+for the image probe (pixel centres, perspective-correct interpolation; edge pixels are not modelled exactly,
+as the judges look at interior pixels only). Pure Python: it also shows that a third-party backend needs no
+GL at all.
 
-Its calls probe runs the stream on the oracle's state machine (``oracle.glstate.machine.execute``) and answers what
-stream_run.py reads from a GL: each draw's feedback (the draw's own shading, faces by window-space area,
-culling, flat shading; no clipping), the queries' values, the errors where the probe reads them.
+The calls probe answers what stream_run.py reads from a GL: each draw's feedback (the draw's own shading,
+faces by window-space area, culling, flat shading; no clipping), the queries' values, the errors where the
+probe reads them.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -26,6 +29,7 @@ from conformance.backends.probes import (
     LINE_PRIMITIVES,
     POLYGON_PRIMITIVES,
     feedback_calls,
+    feedback_plan,
     front_facing,
     image_calls,
     image_size,
@@ -34,103 +38,80 @@ from conformance.backends.probes import (
     provoking_vertex,
 )
 from conformance.backends.stream_feedback import error_read_points
-from conformance.glcalls import ENUMS, GLenum
+from conformance.glcalls import GLCall, GLenum, PointLoop, gl_calls, to_stream
 from conformance.vocabulary import STREAM_PROBE
 from oracle.calls import CallStream
-from oracle.geometry import eye_light, window_coordinates
-from oracle.glstate.machine import Draw, Execution, execute, shade_draw
-from oracle.lighting import shade
+from oracle.geometry import window_coordinates
+from oracle.glstate.machine import Draw, Execution, GLState, execute, shade_draw
 from oracle.matrices import matrix
-from oracle.scene import MAX_LIGHTS, WHITE, Light, Material, Materials, Scene, Vertices, effective_material
+from oracle.scene import MAX_LIGHTS, Scene, Vertices
 from oracle.shading import Shading
 
-_LIGHT0 = ENUMS["GL_LIGHT0"]
+FEEDBACK_PLUMBING = ("glFeedbackBuffer", "glRenderMode", "glTexCoordPointer")
+"""The feedback probe's own calls around the scene's (the buffer, the render mode, the vertex-index texture
+coordinates): they decide what GL returns, not what it lights, and the state machine does not model them."""
 
 
-def _light_of(arg: Any) -> int | None:
-    is_light = isinstance(arg, GLenum) and (arg.text[8:9].isdigit() and arg.text.startswith("GL_LIGHT"))
-    return arg.value - _LIGHT0 if is_light else None
+@dataclass(frozen=True)
+class ProbeStream:
+    """A scene probe's calls as the state machine runs them: the stream, and for each of its calls the text and
+    the index of the call the GL backends make for it (what their ``gl_errors`` say)."""
+
+    stream: CallStream
+    texts: tuple[str, ...]
+    at: tuple[int, ...]
 
 
-def _call_error(call: Any, max_lights: int) -> str | None:
-    """The error GL 2.1 raises for this call, for the calls glcalls emits."""
-    name, args = getattr(call, "name", ""), getattr(call, "args", ())
-    if name in ("glLightf", "glLightfv", "glEnable"):
-        light = _light_of(args[0]) if args else None
-        if light is not None and not 0 <= light < max_lights:
-            return "GL_INVALID_ENUM"
-    if name == "glLightf":
-        pname, value = args[1].text, float(args[2])
-        if pname == "GL_SPOT_EXPONENT" and not 0.0 <= value <= 128.0:
-            return "GL_INVALID_VALUE"
-        if pname == "GL_SPOT_CUTOFF" and not (0.0 <= value <= 90.0 or value == 180.0):
-            return "GL_INVALID_VALUE"
-        if pname.endswith("_ATTENUATION") and value < 0.0:
-            return "GL_INVALID_VALUE"
-    if name == "glMaterialf" and not 0.0 <= float(args[2]) <= 128.0:
-        return "GL_INVALID_VALUE"
-    if name == "glViewport" and (args[2] < 0 or args[3] < 0):
-        return "GL_INVALID_VALUE"
-    return None
+def _plumbing(c: Any) -> bool:
+    return c.name in FEEDBACK_PLUMBING or (c.name == "glEnableClientState"
+                                           and str(c.args[0]) == "GL_TEXTURE_COORD_ARRAY")
 
 
-def emulate_errors(scene: Scene, calls: Sequence[Any], max_lights: int = MAX_LIGHTS) -> tuple[Scene, list[dict]]:
-    """The errors GL records for ``calls`` and the scene GL ends up with (rejected values left at default)."""
-    errors = []
-    for k, call in enumerate(calls):
-        err = _call_error(call, max_lights)
-        if err:
-            errors.append({"call": str(call), "error": err, "index": k})
-    lights = []
-    for light in scene.lights:
-        if not 0 <= light.index < max_lights:
-            continue
-        default = Light(index=light.index)
-        fixes = {}
-        if not 0.0 <= light.spot_exponent <= 128.0:
-            fixes["spot_exponent"] = default.spot_exponent
-        if not (0.0 <= light.spot_cutoff <= 90.0 or light.spot_cutoff == 180.0):
-            fixes["spot_cutoff"] = default.spot_cutoff
-        for name in ("constant_attenuation", "linear_attenuation", "quadratic_attenuation"):
-            if getattr(light, name) < 0.0:
-                fixes[name] = getattr(default, name)
-        lights.append(replace(light, **fixes))
-    faces = {}
-    for face in ("front", "back"):
-        m = getattr(scene.material, face)
-        faces[face] = m if 0.0 <= m.shininess <= 128.0 else replace(m, shininess=Material().shininess)
-    fixed = replace(scene, lights=tuple(lights), material=Materials(**faces))
-    if any(v < 0 for v in scene.viewport[2:]):
-        fixed = replace(fixed, viewport=(0, 0, 64, 64))
-    return fixed, errors
+def probe_stream(probe: str, scene: Scene, size: tuple[int, int] | None = None) -> ProbeStream:
+    """The calls a scene probe makes (conformance.backends.probes) as a call stream for the state machine.
+
+    The feedback probe's plumbing (FEEDBACK_PLUMBING, the texture coordinate array) is left out; the point
+    probe's per-vertex loop becomes one glDrawArrays(GL_POINTS, 0, n): the loop loads a projection per vertex
+    to place it on a pixel of its own, which moves where a vertex lands, never its colour."""
+    if probe == "feedback":
+        sent: list[Any] = feedback_calls(scene)[0]
+        kept = [(k, c) for k, c in enumerate(sent) if not _plumbing(c)]
+    elif probe == "point":
+        sent = point_calls(scene)
+        points = GLCall("glDrawArrays", (GLenum.named("GL_POINTS"), 0, len(scene.vertices)))
+        kept = [(k, points if isinstance(c, PointLoop) else c) for k, c in enumerate(sent)]
+    elif probe == "image":
+        kept = list(enumerate(image_calls(scene, size)))
+    else:
+        raise ValueError(f"probe {probe!r}: not a scene probe (feedback, point, image)")
+    return ProbeStream(to_stream([c for _, c in kept]), tuple(str(c) for _, c in kept), tuple(k for k, _ in kept))
 
 
-def oracle_state(scene: Scene, max_lights: int = MAX_LIGHTS) -> dict[str, Any]:
-    """What glGet* would return after the scene's state calls (before any vertex is drawn)."""
+def scene_as_drawn(scene: Scene, max_lights: int = MAX_LIGHTS) -> Scene:
+    """The Scene GL lights after the scene's own calls (``gl_calls``): a call GL rejects leaves its state at
+    GL's default, as the state machine's draw of them says."""
+    (draw,) = execute(to_stream(gl_calls(scene)), max_lights=max_lights).draws
+    return draw.scene
+
+
+def probe_state(state: GLState) -> dict[str, Any]:
+    """What glGet* returns after a probe's calls, from the state machine's final state: every light's
+    parameters (position and spot direction in eye coordinates), both faces' material, the light model."""
     lights = {}
-    for light in scene.lights:
-        el = eye_light(light)
-        lights[int(light.index)] = {
+    for light in state.lights:
+        lights[light.index] = {
             "ambient": list(light.ambient), "diffuse": list(light.diffuse), "specular": list(light.specular),
-            "position": [float(x) for x in el.position], "spot_direction": [float(x) for x in el.spot_direction],
+            "position": [float(x) for x in light.eye_position],
+            "spot_direction": [float(x) for x in light.eye_spot_direction],
             "spot_exponent": light.spot_exponent, "spot_cutoff": light.spot_cutoff,
             "constant_attenuation": light.constant_attenuation, "linear_attenuation": light.linear_attenuation,
             "quadratic_attenuation": light.quadratic_attenuation, "enabled": bool(light.enabled)}
-    material = {}
-    history = scene.color_material.history
-    current = history[-1].color if history else WHITE  # the current colour when the state is queried
-    for face in ("front", "back"):
-        m = effective_material(scene, face)
-        entry = {name: list(getattr(m, name)) for name in ("ambient", "diffuse", "specular", "emission")}
-        entry["shininess"] = m.shininess
-        for name in ("ambient", "diffuse", "specular", "emission"):
-            if scene.color_material.tracks(face, name):
-                entry[name] = list(current)  # enabling or switching GL_COLOR_MATERIAL copies the current colour
-        material[face] = entry
-    lm = scene.light_model
-    return {"max_lights": max_lights, "lights": lights, "material": material, "lighting": scene.lighting,
-            "light_model": {"ambient": list(lm.ambient), "local_viewer": lm.local_viewer, "two_side": lm.two_side,
-                            "color_control": lm.color_control}}
+    material = {face: {name: list(values[name]) if name != "shininess" else values[name]
+                       for name in ("ambient", "diffuse", "specular", "emission", "shininess")}
+                for face, values in state.material.items()}
+    return {"max_lights": state.max_lights, "lights": lights, "material": material, "lighting": state.lighting,
+            "light_model": {"ambient": list(state.light_model_ambient), "local_viewer": state.local_viewer,
+                            "two_side": state.two_side, "color_control": state.color_control}}
 
 
 def _summed(shading: Shading, face: str) -> np.ndarray:
@@ -153,9 +134,18 @@ class OracleBackend:
                 "version": "2.1 (fixed-function lighting only)", "extensions": [], "max_lights": self.max_lights,
                 "libraries": {"numpy": np.__version__}}
 
-    def _prepare(self, scene: Scene, calls: Sequence[Any]) -> tuple[Scene, list[dict], dict, Shading]:
-        fixed, errors = emulate_errors(scene, calls, self.max_lights)
-        return fixed, errors, oracle_state(fixed, self.max_lights), shade(fixed, terms=False)
+    def draw_shading(self, draw: Draw) -> Shading:
+        """The colours a scene probe's draw is lit with: the state machine's ``shade_draw``."""
+        return shade_draw(draw, terms=False)
+
+    def _scene_run(self, probe: str, scene: Scene, size: tuple[int, int] | None = None) \
+            -> tuple[Draw, list[dict], dict]:
+        """The probe's one draw on the state machine, the GL errors its calls raise, the state glGet* reads."""
+        sent = probe_stream(probe, scene, size)
+        ex = execute(sent.stream, max_lights=self.max_lights)
+        errors = [{"call": sent.texts[e.call], "error": e.error, "index": sent.at[e.call]} for e in ex.errors]
+        (draw,) = ex.draws
+        return draw, errors, probe_state(ex.state)
 
     def _result(self, probe: str, errors: list[dict], start: float, **kw: Any) -> ProbeResult:
         r = ProbeResult("gl-error" if errors else "ok", probe, gl_errors=errors, **kw)
@@ -164,28 +154,29 @@ class OracleBackend:
 
     def _feedback_one(self, scene: Scene) -> ProbeResult:
         start = time.perf_counter()
-        calls, plan = feedback_calls(scene)
+        plan = feedback_plan(scene)
         if not plan.supported:
             return ProbeResult("unsupported", "feedback", detail=plan.note)
-        fixed, errors, state, s = self._prepare(scene, calls)
-        window = window_coordinates(replace(fixed, projection=plan.projection))
+        draw, errors, state = self._scene_run("feedback", scene)
+        s, drawn = self.draw_shading(draw), draw.scene
+        window = window_coordinates(drawn)
         rows_idx, rows_col, rows_poly, tokens = [], [], [], []
-        for p, prim in enumerate(primitives(fixed.primitive, len(fixed.vertices))):
+        for p, prim in enumerate(primitives(drawn.primitive, len(drawn.vertices))):
             idx = list(prim)
             face = "front"
-            if fixed.primitive in POLYGON_PRIMITIVES and fixed.lighting and fixed.light_model.two_side \
-                    and not front_facing(fixed, window[idx, :2]):
+            if drawn.primitive in POLYGON_PRIMITIVES and drawn.lighting and drawn.light_model.two_side \
+                    and not front_facing(drawn, window[idx, :2]):
                 face = "back"
             colors = s.face(face).primary[idx]
-            if fixed.shade_model == "flat":
-                colors = np.repeat(s.face(face).primary[[provoking_vertex(fixed.primitive, prim)]], len(idx), 0)
+            if drawn.shade_model == "flat":
+                colors = np.repeat(s.face(face).primary[[provoking_vertex(drawn.primitive, prim)]], len(idx), 0)
             rows_idx += idx
             rows_col.append(colors)
             rows_poly += [p] * len(idx)
-            if fixed.primitive in LINE_PRIMITIVES:
-                tokens.append("line_reset" if p == 0 or fixed.primitive == "lines" else "line")
+            if drawn.primitive in LINE_PRIMITIVES:
+                tokens.append("line_reset" if p == 0 or drawn.primitive == "lines" else "line")
             else:
-                tokens.append("point" if fixed.primitive == "points" else "polygon")
+                tokens.append("point" if drawn.primitive == "points" else "polygon")
         index = np.asarray(rows_idx, dtype=np.int64)
         return self._result("feedback", errors, start, colors=np.concatenate(rows_col) if rows_col else
                             np.zeros((0, 4)), window=window[index], vertex_index=index,
@@ -194,17 +185,17 @@ class OracleBackend:
 
     def _point_one(self, scene: Scene) -> ProbeResult:
         start = time.perf_counter()
-        _, errors, state, s = self._prepare(scene, point_calls(scene))
-        return self._result("point", errors, start, colors=_summed(s, "front"), state=state)
+        draw, errors, state = self._scene_run("point", scene)
+        return self._result("point", errors, start, colors=_summed(self.draw_shading(draw), "front"), state=state)
 
     def _image_one(self, scene: Scene, size: tuple[int, int] | None) -> ProbeResult:
         start = time.perf_counter()
         width, height = image_size(scene, size)
-        fixed, errors, state, s = self._prepare(scene, image_calls(scene, size))
-        if fixed.primitive not in POLYGON_PRIMITIVES:
+        draw, errors, state = self._scene_run("image", scene, size)
+        if draw.primitive not in POLYGON_PRIMITIVES:
             return ProbeResult("unsupported", "image", gl_errors=errors, state=state,
                                detail="the oracle rasterises polygons only")
-        img = rasterise(replace(fixed, viewport=(0, 0, width, height)), s, width, height)
+        img = rasterise(draw.scene, self.draw_shading(draw), width, height)
         return self._result("image", errors, start, image=np.round(np.clip(img, 0, 1) * 255) / 255,
                             image_float=img, state=state, detail="rows bottom-up; oracle rasteriser")
 
