@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from oracle import gl_spec as spec
 from oracle.deviations import COLOR_MATERIAL_SWITCH, check_deviations, mesa_color_material
 
 FORMAT_VERSION = 1
@@ -30,9 +31,9 @@ Vec3 = tuple[float, float, float]
 Vec4 = tuple[float, float, float, float]
 Matrix = tuple[float, ...]  # 16 numbers, column-major as glLoadMatrixf takes them
 
-IDENTITY: Matrix = (1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0)
-BLACK: Color = (0.0, 0.0, 0.0, 1.0)
-WHITE: Color = (1.0, 1.0, 1.0, 1.0)
+IDENTITY: Matrix = spec.IDENTITY
+BLACK: Color = spec.BLACK
+WHITE: Color = spec.WHITE
 
 COLOR_CONTROLS = ("single", "separate_specular")
 COLOR_MATERIAL_FACES = ("front", "back", "front_and_back")
@@ -75,32 +76,27 @@ class SceneError(ValueError):
         super().__init__(f"invalid scene ({len(self.problems)} problem(s)):\n  {lines}")
 
 
-def _light_default_color(index: int) -> Color:
-    """Light 0's diffuse and specular default to white, every other light's to black (table 2.10)."""
-    return WHITE if index == 0 else BLACK
-
-
 @dataclass(frozen=True)
 class Light:
     """One of GL_LIGHT0..7. ``modelview`` is the matrix current when position and spot direction were set."""
 
     index: int = 0
     enabled: bool = True
-    ambient: Color = BLACK
-    diffuse: Color | None = None  # None: the index's default (white for light 0, black otherwise)
+    ambient: Color = spec.LIGHT_AMBIENT
+    diffuse: Color | None = None  # None: the index's default (spec.light_color: white for light 0, else black)
     specular: Color | None = None
-    position: Vec4 = (0.0, 0.0, 1.0, 0.0)
-    spot_direction: Vec3 = (0.0, 0.0, -1.0)
-    spot_exponent: float = 0.0
-    spot_cutoff: float = 180.0
-    constant_attenuation: float = 1.0
-    linear_attenuation: float = 0.0
-    quadratic_attenuation: float = 0.0
+    position: Vec4 = spec.LIGHT_POSITION
+    spot_direction: Vec3 = spec.LIGHT_SPOT_DIRECTION
+    spot_exponent: float = spec.LIGHT_SPOT_EXPONENT
+    spot_cutoff: float = spec.LIGHT_SPOT_CUTOFF
+    constant_attenuation: float = spec.LIGHT_CONSTANT_ATTENUATION
+    linear_attenuation: float = spec.LIGHT_LINEAR_ATTENUATION
+    quadratic_attenuation: float = spec.LIGHT_QUADRATIC_ATTENUATION
     modelview: Matrix = IDENTITY
 
     def __post_init__(self) -> None:
         if isinstance(self.index, int) and not isinstance(self.index, bool):
-            default = _light_default_color(self.index)
+            default = spec.light_color(self.index)
             if self.diffuse is None:
                 object.__setattr__(self, "diffuse", default)
             if self.specular is None:
@@ -121,11 +117,11 @@ class Light:
 
 @dataclass(frozen=True)
 class Material:
-    ambient: Color = (0.2, 0.2, 0.2, 1.0)
-    diffuse: Color = (0.8, 0.8, 0.8, 1.0)
-    specular: Color = BLACK
-    emission: Color = BLACK
-    shininess: float = 0.0
+    ambient: Color = spec.MATERIAL_AMBIENT
+    diffuse: Color = spec.MATERIAL_DIFFUSE
+    specular: Color = spec.MATERIAL_SPECULAR
+    emission: Color = spec.MATERIAL_EMISSION
+    shininess: float = spec.MATERIAL_SHININESS
 
 
 @dataclass(frozen=True)
@@ -136,10 +132,10 @@ class Materials:
 
 @dataclass(frozen=True)
 class LightModel:
-    ambient: Color = (0.2, 0.2, 0.2, 1.0)
-    local_viewer: bool = False
-    two_side: bool = False
-    color_control: str = "single"
+    ambient: Color = spec.LIGHT_MODEL_AMBIENT
+    local_viewer: bool = spec.LIGHT_MODEL_LOCAL_VIEWER
+    two_side: bool = spec.LIGHT_MODEL_TWO_SIDE
+    color_control: str = spec.LIGHT_MODEL_COLOR_CONTROL
 
     @property
     def separate_specular(self) -> bool:
@@ -164,8 +160,8 @@ class ColorMaterial:
     """
 
     enabled: bool = False
-    face: str = "front_and_back"
-    mode: str = "ambient_and_diffuse"
+    face: str = spec.COLOR_MATERIAL_FACE
+    mode: str = spec.COLOR_MATERIAL_MODE
     history: tuple[ColorMaterialStage, ...] = ()
 
     def tracks(self, face: str, prop: str) -> bool:
@@ -211,8 +207,8 @@ def _mesa_material(scene: Scene) -> dict[tuple[str, str], tuple[float, ...]]:
     return mesa_color_material(material, pending, shininess_calls, stages, (cm.face, cm.mode))
 
 
-DEFAULT_NORMAL: Vec3 = (0.0, 0.0, 1.0)  # GL's initial current normal
-DEFAULT_COLOR: Color = WHITE  # GL's initial current colour
+DEFAULT_NORMAL: Vec3 = spec.CURRENT_NORMAL  # GL's initial current normal
+DEFAULT_COLOR: Color = spec.CURRENT_COLOR  # GL's initial current colour
 
 
 def _as_array(value: Any, width: int, fill: float | None) -> np.ndarray:

@@ -28,13 +28,14 @@ from typing import Any
 
 from oracle.calls import SIGNATURES, Call, CallStream, enum_value
 from oracle.deviations import Color, Key, MesaMaterialState
+from oracle.gl_spec import ENUMS
 from oracle.glstate.state import GLState, initial_material
 from oracle.glstate.unmodelled import compiled
 from oracle.scene import PRIMITIVES
 
 VERTEX_CALLS = frozenset({"glVertex2f", "glVertex3f", "glVertex4f", "glVertex2fv", "glVertex3fv", "glVertex4fv"})
 ATTRIBUTE_PREFIXES = ("glNormal", "glColor", "glMaterial", "glTexCoord")
-COMPILE_AND_EXECUTE = 0x1301
+COMPILE_AND_EXECUTE = ENUMS["GL_COMPILE_AND_EXECUTE"]
 
 
 UNDEFINED_CALL = "litmusUndefinedInThisImplementation"
@@ -57,11 +58,12 @@ def _family(name: str) -> str | None:
     return next((p for p in ATTRIBUTE_PREFIXES if name.startswith(p)), None)
 
 
-_FACES = {0x0404: ("front",), 0x0405: ("back",), 0x0408: ("front", "back")}  # GL_FRONT, GL_BACK, GL_FRONT_AND_BACK
-# GL_AMBIENT, GL_DIFFUSE, GL_SPECULAR, GL_EMISSION, GL_SHININESS; GL_AMBIENT_AND_DIFFUSE sets the first two
-_MATERIAL_PNAMES = {0x1200: (0x1200,), 0x1201: (0x1201,), 0x1202: (0x1202,), 0x1600: (0x1600,), 0x1601: (0x1601,),
-                    0x1602: (0x1200, 0x1201)}
-SHININESS, MAX_SHININESS = 0x1601, 128.0
+_FACES = {ENUMS["GL_FRONT"]: ("front",), ENUMS["GL_BACK"]: ("back",), ENUMS["GL_FRONT_AND_BACK"]: ("front", "back")}
+# each material pname and the properties it sets: GL_AMBIENT_AND_DIFFUSE sets two
+_MATERIAL_PNAMES = {**{ENUMS[name]: (ENUMS[name],)
+                       for name in ("GL_AMBIENT", "GL_DIFFUSE", "GL_SPECULAR", "GL_EMISSION", "GL_SHININESS")},
+                    ENUMS["GL_AMBIENT_AND_DIFFUSE"]: (ENUMS["GL_AMBIENT"], ENUMS["GL_DIFFUSE"])}
+SHININESS, MAX_SHININESS = ENUMS["GL_SHININESS"], 128.0
 
 
 def _material_attributes(c: Call) -> tuple[tuple[str, int], ...]:
@@ -179,13 +181,13 @@ _ALWAYS_FLUSH = frozenset({"glLoadIdentity", "glLoadMatrixf", "glLoadMatrixd", "
 _NEVER_FLUSH = frozenset({"glGetError", "glGetLightfv", "glPushMatrix", "glPopMatrix", "glMatrixMode",
                           "glEnableClientState", "glDisableClientState", "glVertexPointer", "glNormalPointer",
                           "glColorPointer"})
-_CURRENT_ATTRIBUTES = (0x0B00, 0x0B02)  # GL_CURRENT_COLOR, GL_CURRENT_NORMAL: glGetFloatv flushes them
+_CURRENT_ATTRIBUTES = (ENUMS["GL_CURRENT_COLOR"], ENUMS["GL_CURRENT_NORMAL"])  # glGetFloatv flushes them
 _NOT_SIMULATED = frozenset({"glNewList", "glEndList", "glCallList"})
-_COLOR_MATERIAL = 0x0B57
+_COLOR_MATERIAL = ENUMS["GL_COLOR_MATERIAL"]
 _STATE_FIELDS = ("lighting", "lights", "light_model_ambient", "local_viewer", "two_side", "color_control",
                  "normalize", "rescale_normal", "shade_model", "front_face", "cull_face", "cull_mode", "depth_test",
                  "depth_func", "depth_mask", "depth_range", "clear_depth", "viewport", "pixel_caps", "unknown_caps")
-_MATERIAL_PROPERTIES = {0x1200: "ambient", 0x1201: "diffuse", 0x1202: "specular", 0x1600: "emission"}
+_MATERIAL_PROPERTIES = {ENUMS[f"GL_{prop.upper()}"]: prop for prop in ("ambient", "diffuse", "specular", "emission")}
 
 
 def _fingerprint(state: GLState) -> str:

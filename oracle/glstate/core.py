@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from oracle.calls import Call, enum_arg, enum_value
+from oracle.gl_spec import ENUMS
 from oracle.glstate.state import GLState
 from oracle.glstate.types import Draw, GLError, Query
 
@@ -99,7 +100,7 @@ class MachineBase:
 
     def light_index(self, arg: Any) -> int | None:
         """The light a GL_LIGHTi argument names, None beyond GL_MAX_LIGHTS (GL_INVALID_ENUM, 2.14.2)."""
-        i = self.enum(arg) - 0x4000
+        i = self.enum(arg) - ENUMS["GL_LIGHT0"]
         return i if 0 <= i < self.state.max_lights else None
 
     # -- queries ---------------------------------------------------------------------------------------

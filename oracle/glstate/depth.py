@@ -21,14 +21,16 @@ import math
 from typing import Any
 
 from oracle.calls import Call, enum_arg, enum_value
+from oracle.gl_spec import ENUMS, enum
 from oracle.glstate.core import MachineBase
 
-DEPTH_FUNCS = {0x0200: "never", 0x0201: "less", 0x0202: "equal", 0x0203: "lequal", 0x0204: "greater",
-               0x0205: "notequal", 0x0206: "gequal", 0x0207: "always"}
+DEPTH_FUNCS = {ENUMS[f"GL_{name.upper()}"]: name
+               for name in ("never", "less", "equal", "lequal", "greater", "notequal", "gequal", "always")}
 PREDICTED_FUNCS = frozenset({"less", "lequal"})
-COLOR_BIT, DEPTH_BIT, STENCIL_BIT, ACCUM_BIT = 0x4000, 0x0100, 0x0400, 0x0200
+COLOR_BIT, DEPTH_BIT, STENCIL_BIT, ACCUM_BIT = (ENUMS[f"GL_{name}_BUFFER_BIT"]
+                                                for name in ("COLOR", "DEPTH", "STENCIL", "ACCUM"))
 CLEAR_BITS = COLOR_BIT | DEPTH_BIT | STENCIL_BIT | ACCUM_BIT
-SCISSOR_TEST = 0x0C11
+SCISSOR_TEST = enum("GL_SCISSOR_TEST")
 # window-system calls that end a frame: the colour buffer drawn is shown and the next frame's undefined
 FRAME_ENDS = frozenset({"glXSwapBuffers", "eglSwapBuffers", "wglSwapBuffers", "CGLFlushDrawable", "glutSwapBuffers"})
 # unmodelled calls that set depth state (the ES / GL 4.1 float forms): what they set is unknown afterwards

@@ -10,14 +10,15 @@ GL_INVALID_ENUM.
 from __future__ import annotations
 
 from oracle.calls import Call
+from oracle.gl_spec import ENUMS
 from oracle.glstate.core import MachineBase
 from oracle.glstate.unmodelled import HARMLESS_CAPS, PIXEL_CAPS
 
-_CAPS = {0x0B50: "lighting", 0x0B57: "color_material", 0x0BA1: "normalize", 0x803A: "rescale_normal",
-         0x0B44: "cull_face", 0x0B71: "depth_test"}
-_CAP_NAMES = {0x0B50: "GL_LIGHTING", 0x0B57: "GL_COLOR_MATERIAL", 0x0BA1: "GL_NORMALIZE", 0x803A: "GL_RESCALE_NORMAL",
-              0x0B44: "GL_CULL_FACE", 0x0B71: "GL_DEPTH_TEST"}
-LIGHT_RANGE = range(0x4000, 0x5000)  # GL_LIGHT0 + i; beyond GL_MAX_LIGHTS they are GL_INVALID_ENUM
+_CAP_NAMES = {ENUMS[name]: name for name in ("GL_LIGHTING", "GL_COLOR_MATERIAL", "GL_NORMALIZE", "GL_RESCALE_NORMAL",
+                                              "GL_CULL_FACE", "GL_DEPTH_TEST")}
+_CAPS = {value: name[3:].lower() for value, name in _CAP_NAMES.items()}  # the GLState field each sets
+LIGHT_RANGE = range(ENUMS["GL_LIGHT0"], ENUMS["GL_LIGHT0"] + 0x1000)  # GL_LIGHT0 + i; beyond GL_MAX_LIGHTS they are
+# GL_INVALID_ENUM
 
 
 class EnableCalls(MachineBase):
@@ -30,10 +31,10 @@ class EnableCalls(MachineBase):
             was = getattr(st, _CAPS[cap])
             setattr(st, _CAPS[cap], on)
             self.stamp(_CAP_NAMES[cap])
-            if cap == 0x0B57 and on and not was:
+            if cap == ENUMS["GL_COLOR_MATERIAL"] and on and not was:
                 self.track_color()  # 2.14.3: the selected properties take the current colour at once
         elif cap in LIGHT_RANGE:
-            index = cap - 0x4000
+            index = cap - ENUMS["GL_LIGHT0"]
             if index >= st.max_lights:
                 self.error(path, "GL_INVALID_ENUM", f"{call.name}: GL_LIGHT{index} is beyond GL_MAX_LIGHTS "
                                                     f"({st.max_lights}) (2.14.2)")
@@ -57,7 +58,7 @@ class EnableCalls(MachineBase):
         self._capability(call, path, False)
 
     def glShadeModel(self, call: Call, path: tuple[int, ...]) -> None:
-        mode = {0x1D00: "flat", 0x1D01: "smooth"}.get(self.enum(call.args[0]))
+        mode = {ENUMS["GL_FLAT"]: "flat", ENUMS["GL_SMOOTH"]: "smooth"}.get(self.enum(call.args[0]))
         if mode is None:
             self.error(path, "GL_INVALID_ENUM", "glShadeModel: not GL_FLAT or GL_SMOOTH (2.14.7)")
             return
@@ -65,7 +66,7 @@ class EnableCalls(MachineBase):
         self.stamp("glShadeModel")
 
     def glFrontFace(self, call: Call, path: tuple[int, ...]) -> None:
-        mode = {0x0900: "cw", 0x0901: "ccw"}.get(self.enum(call.args[0]))
+        mode = {ENUMS["GL_CW"]: "cw", ENUMS["GL_CCW"]: "ccw"}.get(self.enum(call.args[0]))
         if mode is None:
             self.error(path, "GL_INVALID_ENUM", "glFrontFace: not GL_CW or GL_CCW (3.5.1)")
             return
@@ -73,7 +74,8 @@ class EnableCalls(MachineBase):
         self.stamp("glFrontFace")
 
     def glCullFace(self, call: Call, path: tuple[int, ...]) -> None:
-        mode = {0x0404: "front", 0x0405: "back", 0x0408: "front_and_back"}.get(self.enum(call.args[0]))
+        mode = {ENUMS[f"GL_{face.upper()}"]: face for face in ("front", "back", "front_and_back")}.get(
+            self.enum(call.args[0]))
         if mode is None:
             self.error(path, "GL_INVALID_ENUM", "glCullFace: not GL_FRONT, GL_BACK or GL_FRONT_AND_BACK (3.5.1)")
             return

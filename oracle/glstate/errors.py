@@ -10,11 +10,9 @@ state is unknown, and that query's value undefined.
 
 from __future__ import annotations
 
-ERROR_CODES: dict[str, int] = {
-    "GL_NO_ERROR": 0x0000, "GL_INVALID_ENUM": 0x0500, "GL_INVALID_VALUE": 0x0501, "GL_INVALID_OPERATION": 0x0502,
-    "GL_STACK_OVERFLOW": 0x0503, "GL_STACK_UNDERFLOW": 0x0504, "GL_OUT_OF_MEMORY": 0x0505,
-}
-ERROR_NAMES: dict[int, str] = {v: k for k, v in ERROR_CODES.items()}
+from oracle.gl_spec import ERROR_CODES, ERROR_NAMES
+
+__all__ = ["ERROR_CODES", "ERROR_NAMES", "ErrorFlags"]
 
 
 class ErrorFlags:

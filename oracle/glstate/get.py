@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from oracle.calls import Call
+from oracle.gl_spec import ENUMS
 from oracle.glstate.core import MachineBase
 from oracle.glstate.errors import ERROR_CODES
 from oracle.glstate.params import LIGHT_SIZES
@@ -25,9 +26,10 @@ _LIGHT_VALUES: dict[str, Callable] = {
 }
 _MATERIAL_QUERIES = {"GL_AMBIENT": "ambient", "GL_DIFFUSE": "diffuse", "GL_SPECULAR": "specular",
                      "GL_EMISSION": "emission", "GL_SHININESS": "shininess", "GL_COLOR_INDEXES": "color_indexes"}
-_FACE_ENUMS = {"front": 0x0404, "back": 0x0405, "front_and_back": 0x0408}
-_MODE_ENUMS = {"emission": 0x1600, "ambient": 0x1200, "diffuse": 0x1201, "specular": 0x1202,
-               "ambient_and_diffuse": 0x1602}
+_FACE_ENUMS = {face: ENUMS[f"GL_{face.upper()}"] for face in ("front", "back", "front_and_back")}
+_MODE_ENUMS = {mode: ENUMS[f"GL_{mode.upper()}"]
+               for mode in ("emission", "ambient", "diffuse", "specular", "ambient_and_diffuse")}
+_CONTROL_ENUMS = {"single": ENUMS["GL_SINGLE_COLOR"], "separate_specular": ENUMS["GL_SEPARATE_SPECULAR_COLOR"]}
 _CAPS = {"GL_LIGHTING": "lighting", "GL_COLOR_MATERIAL": "color_material", "GL_NORMALIZE": "normalize",
          "GL_RESCALE_NORMAL": "rescale_normal", "GL_CULL_FACE": "cull_face",
          "GL_LIGHT_MODEL_LOCAL_VIEWER": "local_viewer", "GL_LIGHT_MODEL_TWO_SIDE": "two_side",
@@ -49,15 +51,15 @@ def _float_values(st: GLState, name: str) -> tuple[float, ...] | None:
         "GL_PROJECTION_STACK_DEPTH": lambda: (st.stacks["projection"].depth,),
         "GL_MAX_MODELVIEW_STACK_DEPTH": lambda: (st.max_depths["modelview"],),
         "GL_MAX_PROJECTION_STACK_DEPTH": lambda: (st.max_depths["projection"],),
-        "GL_MATRIX_MODE": lambda: ({"modelview": 0x1700, "projection": 0x1701, "texture": 0x1702}[st.matrix_mode],),
+        "GL_MATRIX_MODE": lambda: (ENUMS[f"GL_{st.matrix_mode.upper()}"],),
         "GL_MAX_LIGHTS": lambda: (st.max_lights,),
         "GL_VIEWPORT": lambda: st.viewport,
-        "GL_SHADE_MODEL": lambda: (0x1D00 if st.shade_model == "flat" else 0x1D01,),
-        "GL_FRONT_FACE": lambda: (0x0900 if st.front_face == "cw" else 0x0901,),
+        "GL_SHADE_MODEL": lambda: (ENUMS[f"GL_{st.shade_model.upper()}"],),
+        "GL_FRONT_FACE": lambda: (ENUMS[f"GL_{st.front_face.upper()}"],),
         "GL_CULL_FACE_MODE": lambda: (_FACE_ENUMS[st.cull_mode],),
         "GL_COLOR_MATERIAL_FACE": lambda: (_FACE_ENUMS[st.color_material_face],),
         "GL_COLOR_MATERIAL_PARAMETER": lambda: (_MODE_ENUMS[st.color_material_mode],),
-        "GL_LIGHT_MODEL_COLOR_CONTROL": lambda: (0x81FA if st.color_control == "separate_specular" else 0x81F9,),
+        "GL_LIGHT_MODEL_COLOR_CONTROL": lambda: (_CONTROL_ENUMS[st.color_control],),
         "GL_DEPTH_FUNC": lambda: (st.depth_func,), "GL_DEPTH_RANGE": lambda: st.depth_range,
         "GL_DEPTH_CLEAR_VALUE": lambda: (st.clear_depth,),
     }
@@ -79,7 +81,7 @@ class QueryCalls(MachineBase):
         self.query(call, path, tuple(_LIGHT_VALUES[pname](self.state.lights[index])))
 
     def glGetMaterialfv(self, call: Call, path: tuple[int, ...]) -> None:
-        face = {0x0404: "front", 0x0405: "back"}.get(self.enum(call.args[0]))
+        face = {ENUMS["GL_FRONT"]: "front", ENUMS["GL_BACK"]: "back"}.get(self.enum(call.args[0]))
         prop = _MATERIAL_QUERIES.get(self.enum_name(call.args[1]))
         if face is None or prop is None:
             self.error(path, "GL_INVALID_ENUM", "glGetMaterialfv: face not GL_FRONT or GL_BACK, or pname not a "

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from oracle.calls import Call
+from oracle.gl_spec import ENUMS
 from oracle.glstate.core import MachineBase
 from oracle.glstate.params import (
     COLOR_CONTROLS,
@@ -27,10 +28,10 @@ from oracle.glstate.params import (
 )
 from oracle.glstate.state import matrix_tuple
 
-FACES = {0x0404: ("front",), 0x0405: ("back",), 0x0408: ("front", "back")}
-FACE_KEYS = {0x0404: "front", 0x0405: "back", 0x0408: "front_and_back"}
-COLOR_MATERIAL_MODES = {0x1600: "emission", 0x1200: "ambient", 0x1201: "diffuse", 0x1202: "specular",
-                        0x1602: "ambient_and_diffuse"}
+FACE_KEYS = {ENUMS[f"GL_{face.upper()}"]: face for face in ("front", "back", "front_and_back")}
+FACES = {value: ("front", "back") if face == "front_and_back" else (face,) for value, face in FACE_KEYS.items()}
+COLOR_MATERIAL_MODES = {ENUMS[f"GL_{mode.upper()}"]: mode
+                        for mode in ("emission", "ambient", "diffuse", "specular", "ambient_and_diffuse")}
 _LIGHT_FIELDS = {"GL_AMBIENT": "ambient", "GL_DIFFUSE": "diffuse", "GL_SPECULAR": "specular",
                  "GL_SPOT_EXPONENT": "spot_exponent", "GL_SPOT_CUTOFF": "spot_cutoff",
                  "GL_CONSTANT_ATTENUATION": "constant_attenuation", "GL_LINEAR_ATTENUATION": "linear_attenuation",

@@ -34,6 +34,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from oracle.calls import QUERIES, SIGNATURES, Call, CallStream, enum_value, stream_problems
+from oracle.gl_spec import ENUMS
 from oracle.glstate.draw import PRIMITIVE_MODES, DrawingCalls
 from oracle.glstate.draw_scene import shade_draw
 from oracle.glstate.enable import EnableCalls
@@ -146,8 +147,8 @@ def executed_calls(stream: CallStream, limit: int = MAX_EXECUTED_CALLS) -> int:
                 total += count
             elif name == "glNewList":
                 n, mode = int(c.args[0]) & 0xFFFFFFFF, enum_value(c.args[1])
-                if n != 0 and mode in (0x1300, 0x1301) and compiling is None:
-                    compiling = (n, mode == 0x1301, [])
+                if n != 0 and mode in (ENUMS["GL_COMPILE"], ENUMS["GL_COMPILE_AND_EXECUTE"]) and compiling is None:
+                    compiling = (n, mode == ENUMS["GL_COMPILE_AND_EXECUTE"], [])
             elif name == "glEndList" and compiling is not None:
                 lists[compiling[0]] = tuple(compiling[2])
                 memo.clear()  # a list changed: runs counted before may differ now
@@ -242,12 +243,12 @@ class Machine(TransformCalls, LightingCalls, EnableCalls, DrawingCalls, QueryCal
         n, mode = int(call.args[0]) & 0xFFFFFFFF, self.enum(call.args[1])
         if n == 0:
             self.error(path, "GL_INVALID_VALUE", "glNewList: list 0 (5.4)")
-        elif mode not in (0x1300, 0x1301):
+        elif mode not in (ENUMS["GL_COMPILE"], ENUMS["GL_COMPILE_AND_EXECUTE"]):
             self.error(path, "GL_INVALID_ENUM", "glNewList: mode is not GL_COMPILE or GL_COMPILE_AND_EXECUTE (5.4)")
         elif st.compiling is not None:
             self.error(path, "GL_INVALID_OPERATION", "glNewList while a list is being compiled (5.4)")
         else:
-            st.compiling = ListCompile(n, mode == 0x1301, [], self.top)
+            st.compiling = ListCompile(n, mode == ENUMS["GL_COMPILE_AND_EXECUTE"], [], self.top)
 
     def _glEndList(self, call: Call, path: tuple[int, ...]) -> None:
         st = self.state

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from oracle.gl_ranges import SHININESS_RANGE, SPOT_EXPONENT_RANGE
+from oracle.gl_spec import ENUMS
 
 LIGHT_SIZES: dict[str, int] = {
     "GL_AMBIENT": 4, "GL_DIFFUSE": 4, "GL_SPECULAR": 4, "GL_POSITION": 4, "GL_SPOT_DIRECTION": 3,
@@ -34,7 +35,7 @@ LIGHT_MODEL_SIZES: dict[str, int] = {
 # the integer forms map colours linearly onto [-1, 1] (table 2.9) and convert everything else directly
 COLOR_PARAMS = frozenset({"GL_AMBIENT", "GL_DIFFUSE", "GL_SPECULAR", "GL_EMISSION", "GL_AMBIENT_AND_DIFFUSE",
                           "GL_LIGHT_MODEL_AMBIENT"})
-COLOR_CONTROLS = {0x81F9: "single", 0x81FA: "separate_specular"}  # GL_SINGLE_COLOR, GL_SEPARATE_SPECULAR_COLOR
+COLOR_CONTROLS = {ENUMS["GL_SINGLE_COLOR"]: "single", ENUMS["GL_SEPARATE_SPECULAR_COLOR"]: "separate_specular"}
 
 
 def to_float32(x: float) -> float:

@@ -12,10 +12,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from oracle import gl_spec as spec
 from oracle.glstate.errors import ErrorFlags
 from oracle.glstate.matrix import MatrixStack
 from oracle.glstate.varray import ClientArrays, Pointer
-from oracle.scene import BLACK, IDENTITY, WHITE, Matrix
+from oracle.scene import IDENTITY, Matrix
 
 Vec = tuple[float, ...]
 FACE_NAMES = {"front": "GL_FRONT", "back": "GL_BACK"}
@@ -33,34 +34,35 @@ class LightState:
     modelview current at their glLight call, and in eye coordinates (what GL stores and glGetLightfv returns)."""
 
     index: int
-    ambient: Vec = BLACK
-    diffuse: Vec = BLACK
-    specular: Vec = BLACK
-    position: Vec = (0.0, 0.0, 1.0, 0.0)
+    ambient: Vec = spec.LIGHT_AMBIENT
+    diffuse: Vec = spec.LIGHT_COLOR
+    specular: Vec = spec.LIGHT_COLOR
+    position: Vec = spec.LIGHT_POSITION
     position_matrix: Matrix = IDENTITY
-    eye_position: Vec = (0.0, 0.0, 1.0, 0.0)
-    spot_direction: Vec = (0.0, 0.0, -1.0)
+    eye_position: Vec = spec.LIGHT_POSITION
+    spot_direction: Vec = spec.LIGHT_SPOT_DIRECTION
     spot_matrix: Matrix = IDENTITY
-    eye_spot_direction: Vec = (0.0, 0.0, -1.0)
-    spot_exponent: float = 0.0
-    spot_cutoff: float = 180.0
-    constant_attenuation: float = 1.0
-    linear_attenuation: float = 0.0
-    quadratic_attenuation: float = 0.0
+    eye_spot_direction: Vec = spec.LIGHT_SPOT_DIRECTION
+    spot_exponent: float = spec.LIGHT_SPOT_EXPONENT
+    spot_cutoff: float = spec.LIGHT_SPOT_CUTOFF
+    constant_attenuation: float = spec.LIGHT_CONSTANT_ATTENUATION
+    linear_attenuation: float = spec.LIGHT_LINEAR_ATTENUATION
+    quadratic_attenuation: float = spec.LIGHT_QUADRATIC_ATTENUATION
     enabled: bool = False
 
     @classmethod
     def initial(cls, index: int) -> LightState:
         """Light 0's diffuse and specular are white, every other light's black (table 2.10)."""
-        color = WHITE if index == 0 else BLACK
+        color = spec.light_color(index)
         return cls(index, diffuse=color, specular=color)
 
 
 def initial_material() -> dict[str, dict[str, Vec | float]]:
     """Both faces' material (table 2.10): ambient 0.2, diffuse 0.8, specular and emission black, shininess 0,
     colour indexes (0, 1, 1)."""
-    return {face: {"ambient": (0.2, 0.2, 0.2, 1.0), "diffuse": (0.8, 0.8, 0.8, 1.0), "specular": BLACK,
-                   "emission": BLACK, "shininess": 0.0, "color_indexes": (0.0, 1.0, 1.0)}
+    return {face: {"ambient": spec.MATERIAL_AMBIENT, "diffuse": spec.MATERIAL_DIFFUSE,
+                   "specular": spec.MATERIAL_SPECULAR, "emission": spec.MATERIAL_EMISSION,
+                   "shininess": spec.MATERIAL_SHININESS, "color_indexes": spec.MATERIAL_COLOR_INDEXES}
             for face in ("front", "back")}
 
 
@@ -85,13 +87,13 @@ class GLState:
     lighting: bool = False
     lights: list[LightState] = field(default_factory=list)
     material: dict[str, dict[str, Vec | float]] = field(default_factory=initial_material)
-    light_model_ambient: Vec = (0.2, 0.2, 0.2, 1.0)
-    local_viewer: bool = False
-    two_side: bool = False
-    color_control: str = "single"
+    light_model_ambient: Vec = spec.LIGHT_MODEL_AMBIENT
+    local_viewer: bool = spec.LIGHT_MODEL_LOCAL_VIEWER
+    two_side: bool = spec.LIGHT_MODEL_TWO_SIDE
+    color_control: str = spec.LIGHT_MODEL_COLOR_CONTROL
     color_material: bool = False
-    color_material_face: str = "front_and_back"
-    color_material_mode: str = "ambient_and_diffuse"
+    color_material_face: str = spec.COLOR_MATERIAL_FACE
+    color_material_mode: str = spec.COLOR_MATERIAL_MODE
     normalize: bool = False
     rescale_normal: bool = False
     shade_model: str = "smooth"
@@ -102,7 +104,7 @@ class GLState:
     # be 1.0 where nothing drew since its clear ("" when they are); the epochs count its clears and the colour
     # buffer's (depth)
     depth_test: bool = False
-    depth_func: int = 0x0201  # GL_LESS
+    depth_func: int = spec.ENUMS["GL_LESS"]
     depth_mask: bool = True
     depth_range: tuple[float, float] = (0.0, 1.0)
     clear_depth: float = 1.0
@@ -110,8 +112,8 @@ class GLState:
     depth_epoch: int = 0
     color_epoch: int = 0
     # current values (2.7)
-    color: Vec = WHITE
-    normal: Vec = (0.0, 0.0, 1.0)
+    color: Vec = spec.CURRENT_COLOR
+    normal: Vec = spec.CURRENT_NORMAL
     # matrices (2.11)
     matrix_mode: str = "modelview"
     stacks: dict[str, MatrixStack] = field(default_factory=dict)

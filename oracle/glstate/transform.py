@@ -11,6 +11,7 @@ from collections.abc import Callable
 import numpy as np
 
 from oracle.calls import Call
+from oracle.gl_spec import ENUMS
 from oracle.glstate.core import MachineBase
 from oracle.glstate.matrix import (
     MatrixStack,
@@ -24,7 +25,7 @@ from oracle.glstate.matrix import (
 )
 from oracle.glstate.params import to_float32
 
-MATRIX_MODES = {0x1700: "modelview", 0x1701: "projection", 0x1702: "texture"}
+MATRIX_MODES = {ENUMS[f"GL_{mode.upper()}"]: mode for mode in ("modelview", "projection", "texture")}
 
 
 def _numbers(call: Call) -> list[float]:

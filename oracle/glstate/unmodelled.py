@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from oracle.calls import enum_value
+from oracle.gl_spec import ENUMS, MORE_ENUMS, enum
 
 HARMLESS_CALLS = frozenset({
     "glClearColor", "glClearStencil", "glClearAccum", "glClearIndex",
@@ -53,9 +54,8 @@ POLYGONS = frozenset({"triangles", "triangle_strip", "triangle_fan", "quads", "q
 PRIMITIVE_CALLS: dict[str, tuple[frozenset[str], tuple[Any, ...]]] = {
     "glLineWidth": (LINES, (1.0,)),
     "glPointSize": (frozenset({"points"}), (1.0,)),
-    "glPolygonMode": (POLYGONS, (0x0408, 0x1B02)),  # GL_FRONT_AND_BACK, GL_FILL
+    "glPolygonMode": (POLYGONS, (ENUMS["GL_FRONT_AND_BACK"], enum("GL_FILL"))),
 }
-_EXTRA_ENUMS = {"GL_FILL": 0x1B02, "GL_TRUE": 1, "GL_FALSE": 0}
 PIXEL_CALLS = frozenset({
     "glColorMask", "glDrawBuffer", "glDrawBuffers", "glReadBuffer", "glAccum",
     "glDrawPixels", "glCopyPixels", "glBitmap", "glPointParameterf", "glPointParameteri", "glPointParameterfv",
@@ -78,7 +78,7 @@ class Effect:
 
 def _number(a: Any) -> float | None:
     if isinstance(a, str):
-        value = _EXTRA_ENUMS.get(a, enum_value(a))
+        value = MORE_ENUMS.get(a, enum_value(a))
         return None if value is None else float(value)
     return float(a) if isinstance(a, int | float) else None
 
@@ -103,33 +103,30 @@ def classify(name: str, args: tuple[Any, ...] = ()) -> Effect:
 
 
 # glEnable / glDisable capabilities besides the lighting ones, by value
-PIXEL_CAPS: dict[int, str] = {
-    0x0BC0: "GL_ALPHA_TEST", 0x0BE2: "GL_BLEND", 0x0BF2: "GL_COLOR_LOGIC_OP", 0x0BF1: "GL_INDEX_LOGIC_OP",
-    0x0B60: "GL_FOG", 0x0B20: "GL_LINE_SMOOTH", 0x0B24: "GL_LINE_STIPPLE",
-    0x0B10: "GL_POINT_SMOOTH", 0x0B41: "GL_POLYGON_SMOOTH", 0x0B42: "GL_POLYGON_STIPPLE",
-    0x8037: "GL_POLYGON_OFFSET_FILL", 0x2A02: "GL_POLYGON_OFFSET_LINE", 0x2A01: "GL_POLYGON_OFFSET_POINT",
-    0x0C11: "GL_SCISSOR_TEST", 0x0B90: "GL_STENCIL_TEST", 0x0DE0: "GL_TEXTURE_1D", 0x0DE1: "GL_TEXTURE_2D",
-    0x806F: "GL_TEXTURE_3D", 0x8513: "GL_TEXTURE_CUBE_MAP", 0x84F5: "GL_TEXTURE_RECTANGLE",
-    0x0C60: "GL_TEXTURE_GEN_S", 0x0C61: "GL_TEXTURE_GEN_T", 0x0C62: "GL_TEXTURE_GEN_R", 0x0C63: "GL_TEXTURE_GEN_Q",
-    **{0x3000 + i: f"GL_CLIP_PLANE{i}" for i in range(6)},
-    0x8458: "GL_COLOR_SUM", 0x809E: "GL_SAMPLE_ALPHA_TO_COVERAGE", 0x809F: "GL_SAMPLE_ALPHA_TO_ONE",
-    0x80A0: "GL_SAMPLE_COVERAGE", 0x8861: "GL_POINT_SPRITE", 0x8642: "GL_VERTEX_PROGRAM_POINT_SIZE",
-    0x8804: "GL_FRAGMENT_PROGRAM_ARB", 0x80D0: "GL_COLOR_TABLE", 0x8010: "GL_CONVOLUTION_1D",
-    0x8011: "GL_CONVOLUTION_2D", 0x8012: "GL_SEPARABLE_2D", 0x8024: "GL_HISTOGRAM", 0x802E: "GL_MINMAX",
-}
+PIXEL_CAPS: dict[int, str] = {enum(name): name for name in (
+    "GL_ALPHA_TEST", "GL_BLEND", "GL_COLOR_LOGIC_OP", "GL_INDEX_LOGIC_OP", "GL_FOG", "GL_LINE_SMOOTH",
+    "GL_LINE_STIPPLE", "GL_POINT_SMOOTH", "GL_POLYGON_SMOOTH", "GL_POLYGON_STIPPLE", "GL_POLYGON_OFFSET_FILL",
+    "GL_POLYGON_OFFSET_LINE", "GL_POLYGON_OFFSET_POINT", "GL_SCISSOR_TEST", "GL_STENCIL_TEST", "GL_TEXTURE_1D",
+    "GL_TEXTURE_2D", "GL_TEXTURE_3D", "GL_TEXTURE_CUBE_MAP", "GL_TEXTURE_RECTANGLE", "GL_TEXTURE_GEN_S",
+    "GL_TEXTURE_GEN_T", "GL_TEXTURE_GEN_R", "GL_TEXTURE_GEN_Q", "GL_COLOR_SUM", "GL_SAMPLE_ALPHA_TO_COVERAGE",
+    "GL_SAMPLE_ALPHA_TO_ONE", "GL_SAMPLE_COVERAGE", "GL_POINT_SPRITE", "GL_VERTEX_PROGRAM_POINT_SIZE",
+    "GL_FRAGMENT_PROGRAM_ARB", "GL_COLOR_TABLE", "GL_CONVOLUTION_1D", "GL_CONVOLUTION_2D", "GL_SEPARABLE_2D",
+    "GL_HISTOGRAM", "GL_MINMAX",
+    *(f"GL_CLIP_PLANE{i}" for i in range(6)),
+)}
 # enabled by default or read only by commands litmus does not model (evaluators): no judged effect
 HARMLESS_CAPS: dict[int, str] = {
-    0x0BD0: "GL_DITHER", 0x809D: "GL_MULTISAMPLE", 0x0D80: "GL_AUTO_NORMAL", 0x8643: "GL_VERTEX_PROGRAM_TWO_SIDE",
+    **{enum(name): name for name in ("GL_DITHER", "GL_MULTISAMPLE", "GL_AUTO_NORMAL", "GL_VERTEX_PROGRAM_TWO_SIDE")},
     **{v: f"GL_MAP1_0x{v:04X}" for v in range(0x0D90, 0x0D99)},
     **{v: f"GL_MAP2_0x{v:04X}" for v in range(0x0DB0, 0x0DB9)},
 }
 # client arrays glEnableClientState takes besides the three modelled ones; the secondary colour reaches vertex
 # colours (colour sum), the others only texturing, fog, colour index mode and polygon edges
-OTHER_CLIENT_ARRAYS: dict[int, str] = {
-    0x8077: "GL_INDEX_ARRAY", 0x8078: "GL_TEXTURE_COORD_ARRAY", 0x8079: "GL_EDGE_FLAG_ARRAY",
-    0x8457: "GL_FOG_COORD_ARRAY", 0x845E: "GL_SECONDARY_COLOR_ARRAY",
-}
-VERTEX_CLIENT_ARRAYS = frozenset({0x845E})
+OTHER_CLIENT_ARRAYS: dict[int, str] = {enum(name): name for name in (
+    "GL_INDEX_ARRAY", "GL_TEXTURE_COORD_ARRAY", "GL_EDGE_FLAG_ARRAY", "GL_FOG_COORD_ARRAY",
+    "GL_SECONDARY_COLOR_ARRAY",
+)}
+VERTEX_CLIENT_ARRAYS = frozenset({enum("GL_SECONDARY_COLOR_ARRAY")})
 
 # 5.4: commands a display list does not compile; they execute at once, also while a list is being compiled
 _NOT_COMPILED = frozenset({

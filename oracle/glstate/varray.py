@@ -14,20 +14,25 @@ from functools import cached_property
 
 import numpy as np
 
-TYPE_NAMES = {0x1400: "GL_BYTE", 0x1401: "GL_UNSIGNED_BYTE", 0x1402: "GL_SHORT", 0x1403: "GL_UNSIGNED_SHORT",
-              0x1404: "GL_INT", 0x1405: "GL_UNSIGNED_INT", 0x1406: "GL_FLOAT", 0x140A: "GL_DOUBLE"}
-TYPE_BYTES = {0x1400: 1, 0x1401: 1, 0x1402: 2, 0x1403: 2, 0x1404: 4, 0x1405: 4, 0x1406: 4, 0x140A: 8}
-GL_FLOAT = 0x1406
+from oracle.gl_spec import ENUMS
+
+TYPE_BYTES = {ENUMS[name]: size for name, size in (("GL_BYTE", 1), ("GL_UNSIGNED_BYTE", 1), ("GL_SHORT", 2),
+                                                   ("GL_UNSIGNED_SHORT", 2), ("GL_INT", 4), ("GL_UNSIGNED_INT", 4),
+                                                   ("GL_FLOAT", 4), ("GL_DOUBLE", 8))}
+TYPE_NAMES = {ENUMS[name]: name for name in ("GL_BYTE", "GL_UNSIGNED_BYTE", "GL_SHORT", "GL_UNSIGNED_SHORT", "GL_INT",
+                                             "GL_UNSIGNED_INT", "GL_FLOAT", "GL_DOUBLE")}
+GL_FLOAT = ENUMS["GL_FLOAT"]
 # per array: the types and sizes glXPointer accepts (2.8, table 2.4)
 ARRAY_RULES: dict[str, tuple[frozenset[int], tuple[int, ...]]] = {
-    "vertex": (frozenset({0x1402, 0x1404, 0x1406, 0x140A}), (2, 3, 4)),
-    "normal": (frozenset({0x1400, 0x1402, 0x1404, 0x1406, 0x140A}), (3,)),
+    "vertex": (frozenset(ENUMS[t] for t in ("GL_SHORT", "GL_INT", "GL_FLOAT", "GL_DOUBLE")), (2, 3, 4)),
+    "normal": (frozenset(ENUMS[t] for t in ("GL_BYTE", "GL_SHORT", "GL_INT", "GL_FLOAT", "GL_DOUBLE")), (3,)),
     "color": (frozenset(TYPE_NAMES), (3, 4)),
 }
-ARRAY_ENUMS = {0x8074: "vertex", 0x8075: "normal", 0x8076: "color"}  # GL_VERTEX_ARRAY, GL_NORMAL_ARRAY, ...
+ARRAY_ENUMS = {ENUMS[f"GL_{array.upper()}_ARRAY"]: array for array in ("vertex", "normal", "color")}
 POINTER_CALLS = {"glVertexPointer": "vertex", "glNormalPointer": "normal", "glColorPointer": "color"}
 # glDrawElements' index types and the largest index each holds
-INDEX_TYPES = {0x1401: 0xFF, 0x1403: 0xFFFF, 0x1405: 0xFFFFFFFF}
+INDEX_TYPES = {ENUMS["GL_UNSIGNED_BYTE"]: 0xFF, ENUMS["GL_UNSIGNED_SHORT"]: 0xFFFF,
+               ENUMS["GL_UNSIGNED_INT"]: 0xFFFFFFFF}
 
 
 @dataclass(frozen=True)

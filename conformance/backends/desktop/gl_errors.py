@@ -8,10 +8,11 @@ from __future__ import annotations
 
 from OpenGL.raw.GL.VERSION import GL_1_0
 
-ERROR_NAMES = {0x0500: "GL_INVALID_ENUM", 0x0501: "GL_INVALID_VALUE", 0x0502: "GL_INVALID_OPERATION",
-               0x0503: "GL_STACK_OVERFLOW", 0x0504: "GL_STACK_UNDERFLOW", 0x0505: "GL_OUT_OF_MEMORY",
-               0x0506: "GL_INVALID_FRAMEBUFFER_OPERATION", 0x0507: "GL_CONTEXT_LOST"}
-NO_ERROR = 0
+from oracle.gl_spec import ERROR_CODES, ERROR_NAMES, error_name
+
+__all__ = ["ERROR_NAMES", "error_codes", "error_names"]
+
+NO_ERROR = ERROR_CODES["GL_NO_ERROR"]
 
 
 def error_codes() -> list[int]:
@@ -27,4 +28,4 @@ def error_codes() -> list[int]:
 
 def error_names() -> list[str]:
     """Every pending GL error by name."""
-    return [ERROR_NAMES.get(code, hex(code)) for code in error_codes()]
+    return [error_name(code) for code in error_codes()]

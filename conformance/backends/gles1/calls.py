@@ -17,10 +17,11 @@ import numpy as np
 from conformance.backends.gles1.fixed import to_fixed
 from conformance.capabilities import GLES_11_LACKS
 from conformance.glcalls import ArrayRef, GLCall, GLenum, PointLoop
+from oracle.gl_spec import ENUMS, enum
 
 STYLES = ("float", "fixed")
-GL_FIXED = GLenum("GL_FIXED", 0x140C)
-TRACKED_ONLY = (0x0408, 0x1602)  # glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE): ES 1.1's only mode
+GL_FIXED = GLenum("GL_FIXED", enum("GL_FIXED"))
+TRACKED_ONLY = (ENUMS["GL_FRONT_AND_BACK"], ENUMS["GL_AMBIENT_AND_DIFFUSE"])  # glColorMaterial's only mode in ES 1.1
 _KEPT = {"glViewport", "glMatrixMode", "glLoadIdentity", "glEnable", "glDisable", "glShadeModel", "glFrontFace",
          "glClear", "glClearColor", "glEnableClientState", "glDrawArrays"}
 _FIXED_FORM = {"glLightfv": "glLightxv", "glLightf": "glLightx", "glMaterialfv": "glMaterialxv",
@@ -28,8 +29,8 @@ _FIXED_FORM = {"glLightfv": "glLightxv", "glLightf": "glLightx", "glMaterialfv":
 _POINTERS = {"glVertexPointer", "glNormalPointer", "glColorPointer", "glTexCoordPointer"}
 _CURRENT = {"glNormalPointer": "glNormal3x", "glColorPointer": "glColor4x"}
 _ES_PRIMITIVES = range(0, 7)  # GL_POINTS .. GL_TRIANGLE_FAN
-LIGHT_MODEL_TWO_SIDE = 0x0B52
-FRONT_AND_BACK = 0x0408
+LIGHT_MODEL_TWO_SIDE = ENUMS["GL_LIGHT_MODEL_TWO_SIDE"]
+FRONT_AND_BACK = ENUMS["GL_FRONT_AND_BACK"]
 
 
 class NotExpressible(ValueError):
