@@ -30,6 +30,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from hypothesis import strategies as st
 
+from oracle import gl_spec as spec
 from oracle.matrices import column_major_float32, rotation
 from oracle.scene import (
     COLOR_CONTROLS,
@@ -178,7 +179,7 @@ def _rigid_modelviews(draw: st.DrawFn) -> Matrix:
 @st.composite
 def _light(draw: st.DrawFn, index: int, color: st.SearchStrategy, nearly_singular: bool) -> Light:
     w = _or_default(1.0, st.one_of(f32(0.25, 4.0), f32(-4.0, -0.25)))
-    position = draw(_or_default((0.0, 0.0, 1.0, 0.0), st.one_of(
+    position = draw(_or_default(spec.LIGHT_POSITION, st.one_of(
         st.builds(lambda v: (*v, 0.0), _nonzero_vec3()),
         st.builds(lambda v, w_: (*v, w_), _vec(-10.0, 10.0, 3), w))))
     directional = position[3] == 0.0
@@ -194,13 +195,14 @@ def _light(draw: st.DrawFn, index: int, color: st.SearchStrategy, nearly_singula
     }
     if spot:
         kwargs["spot_cutoff"] = draw(st.one_of(f32(0.0, 90.0), st.sampled_from([0.0, 90.0, 45.0])))
-        kwargs["spot_exponent"] = draw(_or_default(0.0, st.one_of(f32(0.0, 128.0), st.just(128.0))))
+        kwargs["spot_exponent"] = draw(_or_default(spec.LIGHT_SPOT_EXPONENT,
+                                                   st.one_of(f32(0.0, 128.0), st.just(128.0))))
         kwargs["spot_direction"] = draw(_or_default(default.spot_direction, _nonzero_vec3()))
     if not directional and draw(st.booleans()):
         k = f32(0.0, 2.0)
-        kwargs["constant_attenuation"] = draw(_or_default(1.0, k))
-        kwargs["linear_attenuation"] = draw(_or_default(0.0, k))
-        kwargs["quadratic_attenuation"] = draw(_or_default(0.0, k))
+        kwargs["constant_attenuation"] = draw(_or_default(spec.LIGHT_CONSTANT_ATTENUATION, k))
+        kwargs["linear_attenuation"] = draw(_or_default(spec.LIGHT_LINEAR_ATTENUATION, k))
+        kwargs["quadratic_attenuation"] = draw(_or_default(spec.LIGHT_QUADRATIC_ATTENUATION, k))
     return Light(index=index, **kwargs)
 
 
@@ -225,7 +227,7 @@ def _material(draw: st.DrawFn, color: st.SearchStrategy, shininess: st.SearchStr
         diffuse=draw(_or_default(d.diffuse, color)),
         specular=draw(_or_default(d.specular, color)),
         emission=draw(_or_default(d.emission, color)),
-        shininess=draw(_or_default(0.0, shininess)),
+        shininess=draw(_or_default(spec.MATERIAL_SHININESS, shininess)),
     )
 
 
@@ -267,8 +269,8 @@ def _vertices(draw: st.DrawFn, max_vertices: int, color: st.SearchStrategy, exte
         xyz = draw(_vec(-extent, extent, 3))
         w = draw(_or_default(1.0, st.one_of(f32(0.25, 4.0), f32(-4.0, -0.25)))) if w_free else 1.0
         pos.append((*xyz, w))
-    normal = draw(st.lists(_or_default((0.0, 0.0, 1.0), _vec(-2.0, 2.0, 3)), min_size=n, max_size=n))
-    col = draw(st.lists(_or_default((1.0, 1.0, 1.0, 1.0), color), min_size=n, max_size=n))
+    normal = draw(st.lists(_or_default(spec.CURRENT_NORMAL, _vec(-2.0, 2.0, 3)), min_size=n, max_size=n))
+    col = draw(st.lists(_or_default(spec.CURRENT_COLOR, color), min_size=n, max_size=n))
     return Vertices(pos, normal, col)
 
 
@@ -328,12 +330,13 @@ def well_conditioned_scenes(draw: st.DrawFn, max_vertices: int = 8) -> Scene:
         k = f32(0.0, 0.1)
         ls.append(Light(
             index=i, position=position, modelview=light_mv,
-            ambient=draw(_or_default((0.0, 0.0, 0.0, 1.0), color)), diffuse=draw(color), specular=draw(color),
-            constant_attenuation=draw(_or_default(1.0, f32(0.5, 2.0))), linear_attenuation=draw(_or_default(0.0, k)),
-            quadratic_attenuation=draw(_or_default(0.0, k))))
+            ambient=draw(_or_default(spec.LIGHT_AMBIENT, color)), diffuse=draw(color), specular=draw(color),
+            constant_attenuation=draw(_or_default(spec.LIGHT_CONSTANT_ATTENUATION, f32(0.5, 2.0))),
+            linear_attenuation=draw(_or_default(spec.LIGHT_LINEAR_ATTENUATION, k)),
+            quadratic_attenuation=draw(_or_default(spec.LIGHT_QUADRATIC_ATTENUATION, k))))
     return Scene(
         lights=tuple(ls),
-        light_model=LightModel(ambient=draw(_or_default((0.2, 0.2, 0.2, 1.0), color)),
+        light_model=LightModel(ambient=draw(_or_default(spec.LIGHT_MODEL_AMBIENT, color)),
                                local_viewer=draw(st.booleans()), color_control=draw(st.sampled_from(COLOR_CONTROLS))),
         material=draw(materials(color, st.one_of(st.just(1.0), f32(0.0, 2.0)))),
         color_material=draw(_color_materials),

@@ -149,3 +149,161 @@ def assigned_names(path: Path) -> set[str]:
 def test_shared_words_are_defined_once(word):
     homes = [name for name, path in module_files().items() if word in assigned_names(path)]
     assert homes == ["conformance.vocabulary"], f"{word} is defined in {homes}"
+
+
+# ----------------------------------------------------------------------------------------------------------
+# GL's numbers have one home, oracle/gl_spec.py: the enums, the error codes and names, table 2.10's defaults
+
+GL_SPEC = ROOT / "oracle" / "gl_spec.py"
+# modules that keep a second home until the change that rewrites them lands (each entry must still hold one,
+# so the list can only shrink): the scene translation's own enum table, the ES 1.1 executor's framebuffer and
+# string enums, the desktop stream executor's table of the defaults it resets
+SECOND_HOMES = {
+    "conformance/glcalls.py": "enum",
+    "conformance/backends/gles1/run.py": "enum",
+    "conformance/backends/desktop/stream_run.py": "default",
+}
+# table 2.10's values no other number of GL's lighting state has: a tuple of them outside gl_spec.py is a copy
+DISTINCT_DEFAULTS = ("MATERIAL_AMBIENT", "MATERIAL_DIFFUSE", "LIGHT_MODEL_AMBIENT")
+
+
+def _gl_spec():
+    import oracle.gl_spec as spec
+
+    return spec
+
+
+def _source_files() -> dict[str, Path]:
+    """oracle/ and conformance/ modules by path; left out: gl_spec.py itself, and the scenes written as data
+    (the suite's tests, which state the spec's numbers as expected values, and the measurements' workloads)."""
+    out = {}
+    for path in module_files().values():
+        rel = path.relative_to(ROOT).as_posix()
+        if path != GL_SPEC and not rel.startswith(("conformance/suite/", "conformance/measure/")):
+            out[rel] = path
+    return out
+
+
+def _enum_literals(path: Path) -> list[str]:
+    """Hex literals of four digits whose value is an enum gl_spec names (0x0B50, 0x4000...): a GL constant
+    written as a number."""
+    import io
+    import tokenize
+
+    spec = _gl_spec()
+    known = set(spec.ENUMS.values()) | set(spec.MORE_ENUMS.values())
+    out = []
+    for tok in tokenize.generate_tokens(io.StringIO(path.read_text()).readline):
+        text = tok.string.lower()
+        if tok.type == tokenize.NUMBER and text.startswith("0x") and len(text) == 6 and int(text, 16) in known:
+            out.append(f"{tok.string} at line {tok.start[0]}")
+    return out
+
+
+def _gl_name_tables(path: Path) -> list[str]:
+    """Dict literals pairing GL names with hex numbers ({"GL_FRONT": 0x0404} or {0x500: "GL_INVALID_ENUM"}): a
+    second table of enum or error names."""
+    source = path.read_text()
+    out = []
+    for node in ast.walk(ast.parse(source, str(path))):
+        if not isinstance(node, ast.Dict):
+            continue
+        for key, value in zip(node.keys, node.values, strict=True):
+            pair = (key, value)
+            names = [n for n in pair if isinstance(n, ast.Constant) and isinstance(n.value, str)
+                     and n.value.startswith("GL_")]
+            numbers = [n for n in pair if isinstance(n, ast.Constant) and type(n.value) is int
+                       and (ast.get_source_segment(source, n) or "").lower().startswith("0x")]
+            if names and numbers:
+                out.append(f"{names[0].value!r}: {numbers[0].value} at line {node.lineno}")
+                break
+    return out
+
+
+def _default_copies(path: Path) -> list[str]:
+    spec = _gl_spec()
+    wanted = {getattr(spec, name): name for name in DISTINCT_DEFAULTS}
+    out = []
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Tuple) and all(isinstance(e, ast.Constant) for e in node.elts):
+            value = tuple(e.value for e in node.elts)
+            if value in wanted:
+                out.append(f"{wanted[value]} {value} at line {node.lineno}")
+    return out
+
+
+def _second_homes() -> dict[str, dict[str, list[str]]]:
+    found: dict[str, dict[str, list[str]]] = {}
+    for rel, path in _source_files().items():
+        kinds = {"enum": _enum_literals(path) + _gl_name_tables(path), "default": _default_copies(path)}
+        kinds = {kind: where for kind, where in kinds.items() if where}
+        if kinds:
+            found[rel] = kinds
+    return found
+
+
+def test_gl_numbers_have_one_home():
+    """No module but oracle/gl_spec.py writes a GL enum as a number, pairs GL names with numbers in a table of
+    its own, or copies table 2.10's defaults: they take them from gl_spec by name."""
+    found = _second_homes()
+    extra = {rel: kinds for rel, kinds in found.items()
+             if rel not in SECOND_HOMES or set(kinds) - {SECOND_HOMES[rel]}}
+    assert not extra, f"GL numbers outside oracle/gl_spec.py (name them from it): {extra}"
+    gone = sorted(set(SECOND_HOMES) - set(found))
+    assert not gone, f"{gone} no longer hold a second home: take them out of SECOND_HOMES"
+
+
+def test_the_scan_finds_a_second_home(tmp_path):
+    """The three scans see each kind of copy (so the test above can fail)."""
+    copy = tmp_path / "copy.py"
+    copy.write_text('FRONT = 0x0404\nNAMES = {0x500: "GL_INVALID_ENUM"}\nAMBIENT = (0.2, 0.2, 0.2, 1.0)\n')
+    assert _enum_literals(copy) == ["0x0404 at line 1"]
+    assert _gl_name_tables(copy) == ["'GL_INVALID_ENUM': 1280 at line 2"]
+    assert [found.split(" (")[1] for found in _default_copies(copy)] == ["0.2, 0.2, 0.2, 1.0) at line 3"]
+
+
+def test_one_enum_table_object():
+    """oracle.calls.ENUMS (what streams, traces and the suite import) is gl_spec's table itself, and the error
+    tables of the state machine and the GL error reader are gl_spec's."""
+    import oracle.calls
+    import oracle.glstate.errors
+
+    spec = _gl_spec()
+    assert oracle.calls.ENUMS is spec.ENUMS and oracle.calls.ENUM_NAMES is spec.ENUM_NAMES
+    assert oracle.glstate.errors.ERROR_CODES is spec.ERROR_CODES
+    source = (ROOT / "conformance" / "backends" / "desktop" / "gl_errors.py").read_text()
+    assert "from oracle.gl_spec import" in source and "ERROR_NAMES =" not in source
+
+
+def test_stream_rules_name_only_known_enums():
+    """The stateful suite's rules name enums by string: every GL_ name they use is in the table."""
+    spec = _gl_spec()
+    path = ROOT / "conformance" / "stream_machine.py"
+    tree = ast.parse(path.read_text())
+    parts = {id(v) for node in ast.walk(tree) if isinstance(node, ast.JoinedStr) for v in node.values}  # f"GL_LIGHT{i}"
+    names = {n.value for n in ast.walk(tree) if isinstance(n, ast.Constant) and id(n) not in parts
+             and isinstance(n.value, str) and n.value.startswith("GL_") and " " not in n.value}
+    assert names and not names - set(spec.ENUMS), sorted(names - set(spec.ENUMS))
+
+
+def test_scene_and_state_machine_start_from_the_table():
+    """The scene's dataclass defaults and the state machine's initial state are table 2.10, both from gl_spec."""
+    from oracle.glstate.state import GLState, LightState, initial_material
+    from oracle.scene import ColorMaterial, Light, LightModel, Material
+
+    spec = _gl_spec()
+    for index in (0, 1, 7):
+        light, state = Light(index=index), LightState.initial(index)
+        for name in ("ambient", "diffuse", "specular", "position", "spot_direction", "spot_exponent", "spot_cutoff",
+                     "constant_attenuation", "linear_attenuation", "quadratic_attenuation"):
+            assert getattr(light, name) == getattr(state, name), (index, name)
+        assert light.diffuse == spec.light_color(index) and light.position == spec.LIGHT_POSITION
+    for face in initial_material().values():
+        assert {k: face[k] for k in ("ambient", "diffuse", "specular", "emission", "shininess")} == \
+            {k: getattr(Material(), k) for k in ("ambient", "diffuse", "specular", "emission", "shininess")}
+    gl, lm, cm = GLState(), LightModel(), ColorMaterial()
+    assert (gl.light_model_ambient, gl.local_viewer, gl.two_side, gl.color_control) == \
+        (lm.ambient, lm.local_viewer, lm.two_side, lm.color_control) == \
+        (spec.LIGHT_MODEL_AMBIENT, False, False, "single")
+    assert (gl.color_material_face, gl.color_material_mode) == (cm.face, cm.mode)
+    assert Material().ambient == spec.MATERIAL_AMBIENT == (0.2, 0.2, 0.2, 1.0)
