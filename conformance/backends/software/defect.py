@@ -89,10 +89,11 @@ class DefectBackend(OracleBackend):
         lit = self.transform_scene(scene)
         return self.transform_output(lit, shade(lit, specular=self.specular, deviations=self.deviations))
 
-    def draw_shading(self, draw: Draw) -> Shading:
-        """The oracle backend's hook for every scene probe: the defect's colours for the scene the state machine
-        drew (GL's errors, state, faces and window coordinates stay the machine's)."""
-        return self.shade(draw.scene)
+    def probe_shading(self, scene: Scene, draw: Draw, rejected: bool) -> Shading:
+        """The oracle backend's hook for every scene probe: the defect's colours for the scene GL accepted, the
+        scene as sent, or where GL rejected a call the state machine's draw of it (rejected values at GL's
+        defaults). GL's errors, state, faces and window coordinates stay the machine's."""
+        return self.shade(draw.scene if rejected else scene)
 
 
 def each_face(shading: Shading, change: Callable[[str, FaceShading], FaceShading]) -> Shading:

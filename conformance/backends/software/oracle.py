@@ -54,11 +54,11 @@ coordinates): they decide what GL returns, not what it lights, and the state mac
 
 @dataclass(frozen=True)
 class ProbeStream:
-    """A scene probe's calls as the state machine runs them: the stream, and for each of its calls the text and
-    the index of the call the GL backends make for it (what their ``gl_errors`` say)."""
+    """A scene probe's calls as the state machine runs them: the stream, and for each of its calls the call the
+    GL backends make for it and its index among theirs (what their ``gl_errors`` name)."""
 
     stream: CallStream
-    texts: tuple[str, ...]
+    sent: tuple[GLCall, ...]
     at: tuple[int, ...]
 
 
@@ -84,7 +84,8 @@ def probe_stream(probe: str, scene: Scene, size: tuple[int, int] | None = None) 
         kept = list(enumerate(image_calls(scene, size)))
     else:
         raise ValueError(f"probe {probe!r}: not a scene probe (feedback, point, image)")
-    return ProbeStream(to_stream([c for _, c in kept]), tuple(str(c) for _, c in kept), tuple(k for k, _ in kept))
+    calls = tuple(c for _, c in kept)
+    return ProbeStream(to_stream(calls), calls, tuple(k for k, _ in kept))
 
 
 def scene_as_drawn(scene: Scene, max_lights: int = MAX_LIGHTS) -> Scene:
@@ -134,8 +135,9 @@ class OracleBackend:
                 "version": "2.1 (fixed-function lighting only)", "extensions": [], "max_lights": self.max_lights,
                 "libraries": {"numpy": np.__version__}}
 
-    def draw_shading(self, draw: Draw) -> Shading:
-        """The colours a scene probe's draw is lit with: the state machine's ``shade_draw``."""
+    def probe_shading(self, scene: Scene, draw: Draw, rejected: bool) -> Shading:
+        """The colours a scene probe lights ``scene`` with, given the state machine's ``draw`` of the probe's
+        calls (``rejected``: GL rejected one of them): the machine's ``shade_draw``."""
         return shade_draw(draw, terms=False)
 
     def _scene_run(self, probe: str, scene: Scene, size: tuple[int, int] | None = None) \
@@ -143,7 +145,7 @@ class OracleBackend:
         """The probe's one draw on the state machine, the GL errors its calls raise, the state glGet* reads."""
         sent = probe_stream(probe, scene, size)
         ex = execute(sent.stream, max_lights=self.max_lights)
-        errors = [{"call": sent.texts[e.call], "error": e.error, "index": sent.at[e.call]} for e in ex.errors]
+        errors = [{"call": str(sent.sent[e.call]), "error": e.error, "index": sent.at[e.call]} for e in ex.errors]
         (draw,) = ex.draws
         return draw, errors, probe_state(ex.state)
 
@@ -158,7 +160,7 @@ class OracleBackend:
         if not plan.supported:
             return ProbeResult("unsupported", "feedback", detail=plan.note)
         draw, errors, state = self._scene_run("feedback", scene)
-        s, drawn = self.draw_shading(draw), draw.scene
+        s, drawn = self.probe_shading(scene, draw, bool(errors)), draw.scene
         window = window_coordinates(drawn)
         rows_idx, rows_col, rows_poly, tokens = [], [], [], []
         for p, prim in enumerate(primitives(drawn.primitive, len(drawn.vertices))):
@@ -186,7 +188,8 @@ class OracleBackend:
     def _point_one(self, scene: Scene) -> ProbeResult:
         start = time.perf_counter()
         draw, errors, state = self._scene_run("point", scene)
-        return self._result("point", errors, start, colors=_summed(self.draw_shading(draw), "front"), state=state)
+        s = self.probe_shading(scene, draw, bool(errors))
+        return self._result("point", errors, start, colors=_summed(s, "front"), state=state)
 
     def _image_one(self, scene: Scene, size: tuple[int, int] | None) -> ProbeResult:
         start = time.perf_counter()
@@ -195,7 +198,7 @@ class OracleBackend:
         if draw.primitive not in POLYGON_PRIMITIVES:
             return ProbeResult("unsupported", "image", gl_errors=errors, state=state,
                                detail="the oracle rasterises polygons only")
-        img = rasterise(draw.scene, self.draw_shading(draw), width, height)
+        img = rasterise(draw.scene, self.probe_shading(scene, draw, bool(errors)), width, height)
         return self._result("image", errors, start, image=np.round(np.clip(img, 0, 1) * 255) / 255,
                             image_float=img, state=state, detail="rows bottom-up; oracle rasteriser")
 
