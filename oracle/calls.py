@@ -18,6 +18,7 @@ import math
 import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from itertools import chain
 from typing import Any
 
 from oracle.gl_spec import ENUM_NAMES, ENUMS
@@ -302,8 +303,9 @@ def _arg_problem(kind: str, a: Any) -> str | None:
         ok = isinstance(a, tuple) and len(a) == n and all(_is_number(x) for x in a)
         return None if ok else f"{a!r}: must be a list of {n} numbers"
     if kind == "array":
-        ok = isinstance(a, tuple) and all(
-            isinstance(r, tuple) and all(_is_number(x) for x in r) for r in a)
+        ok = isinstance(a, tuple) and all(isinstance(r, tuple) for r in a) and (
+            set(map(type, chain.from_iterable(a))) <= {float, int}  # the common case, a set of types at once
+            or all(_is_number(x) for r in a for x in r))
         return None if ok else "must be a list of rows of numbers (the array's elements)"
     if kind == "indices":
         ok = isinstance(a, tuple) and all(isinstance(x, int) and not isinstance(x, bool) and x >= 0 for x in a)

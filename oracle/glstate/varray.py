@@ -46,9 +46,14 @@ class Pointer:
     call: int
 
     @cached_property
+    def lengths(self) -> frozenset[int]:
+        """How many numbers the rows hold (one length where every row is as long)."""
+        return frozenset(map(len, self.rows))
+
+    @cached_property
     def table(self) -> np.ndarray | None:
         """The rows as an (N, size) float64 array, or None where they are not all ``size`` numbers long."""
-        if any(len(r) != self.size for r in self.rows):
+        if self.lengths - {self.size}:
             return None
         return np.asarray(self.rows, dtype=np.float64).reshape(len(self.rows), self.size)
 
@@ -58,9 +63,8 @@ class Pointer:
             return f"a {TYPE_NAMES.get(self.type, hex(self.type))} {array} array (litmus models GL_FLOAT only)"
         if self.stride not in (0, self.size * TYPE_BYTES[self.type]):
             return f"a {array} array with stride {self.stride} (litmus models packed arrays only)"
-        lengths = {len(r) for r in self.rows}
-        if lengths - {self.size}:
-            return f"a {array} array of size {self.size} given rows of {sorted(lengths - {self.size})[0]} numbers"
+        if self.lengths - {self.size}:
+            return f"a {array} array of size {self.size} given rows of {sorted(self.lengths - {self.size})[0]} numbers"
         return ""
 
 

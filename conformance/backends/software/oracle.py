@@ -38,9 +38,9 @@ from conformance.backends.probes import (
     provoking_vertex,
 )
 from conformance.backends.stream_feedback import error_read_points
-from conformance.glcalls import GLCall, GLenum, PointLoop, gl_calls, to_stream
+from conformance.glcalls import ArrayRef, GLCall, GLenum, PointLoop, gl_calls, to_stream
 from conformance.vocabulary import STREAM_PROBE
-from oracle.calls import CallStream
+from oracle.calls import Call, CallStream
 from oracle.geometry import window_coordinates
 from oracle.glstate.machine import Draw, Execution, GLState, execute, shade_draw
 from oracle.matrices import matrix
@@ -85,7 +85,23 @@ def probe_stream(probe: str, scene: Scene, size: tuple[int, int] | None = None) 
     else:
         raise ValueError(f"probe {probe!r}: not a scene probe (feedback, point, image)")
     calls = tuple(c for _, c in kept)
-    return ProbeStream(to_stream(calls), calls, tuple(k for k, _ in kept))
+    return ProbeStream(_stream_of(calls), calls, tuple(k for k, _ in kept))
+
+
+def _stream_of(calls: Sequence[GLCall]) -> CallStream:
+    """``to_stream(calls)``, each client array made rows of numbers by numpy at once rather than one number at a
+    time (the same floats: a scene's arrays hold thousands of them)."""
+    def empty(c: GLCall) -> GLCall:
+        return GLCall(c.name, tuple(ArrayRef(a.name, np.zeros(0)) if isinstance(a, ArrayRef) else a for a in c.args))
+
+    def rows(a: ArrayRef) -> tuple[tuple[float, ...], ...]:
+        data = np.asarray(a.data, dtype=np.float64)
+        return tuple(map(tuple, (data.reshape(data.shape[0], -1) if data.ndim > 1 else data.reshape(-1, 1)).tolist()))
+
+    stream = to_stream([empty(c) for c in calls])
+    return replace(stream, calls=tuple(
+        Call(s.name, tuple(rows(a) if isinstance(a, ArrayRef) else b for a, b in zip(c.args, s.args, strict=True)))
+        if any(isinstance(a, ArrayRef) for a in c.args) else s for c, s in zip(calls, stream.calls, strict=True)))
 
 
 def scene_as_drawn(scene: Scene, max_lights: int = MAX_LIGHTS) -> Scene:
