@@ -18,59 +18,14 @@ import math
 import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from itertools import chain
 from typing import Any
 
 import numpy as np
+from oracle.gl_spec import ENUM_NAMES, ENUMS
 
 FORMAT = "litmus-calls"
 VERSION = 1
-
-ENUMS: dict[str, int] = {
-    "GL_POINTS": 0x0000, "GL_LINES": 0x0001, "GL_LINE_LOOP": 0x0002, "GL_LINE_STRIP": 0x0003,
-    "GL_TRIANGLES": 0x0004, "GL_TRIANGLE_STRIP": 0x0005, "GL_TRIANGLE_FAN": 0x0006, "GL_QUADS": 0x0007,
-    "GL_QUAD_STRIP": 0x0008, "GL_POLYGON": 0x0009,
-    "GL_NO_ERROR": 0x0000, "GL_INVALID_ENUM": 0x0500, "GL_INVALID_VALUE": 0x0501, "GL_INVALID_OPERATION": 0x0502,
-    "GL_STACK_OVERFLOW": 0x0503, "GL_STACK_UNDERFLOW": 0x0504, "GL_OUT_OF_MEMORY": 0x0505,
-    "GL_FRONT": 0x0404, "GL_BACK": 0x0405, "GL_FRONT_AND_BACK": 0x0408,
-    "GL_CW": 0x0900, "GL_CCW": 0x0901,
-    "GL_CULL_FACE": 0x0B44, "GL_CULL_FACE_MODE": 0x0B45, "GL_FRONT_FACE": 0x0B46,
-    "GL_LIGHTING": 0x0B50, "GL_LIGHT_MODEL_LOCAL_VIEWER": 0x0B51, "GL_LIGHT_MODEL_TWO_SIDE": 0x0B52,
-    "GL_LIGHT_MODEL_AMBIENT": 0x0B53, "GL_SHADE_MODEL": 0x0B54, "GL_COLOR_MATERIAL_FACE": 0x0B55,
-    "GL_COLOR_MATERIAL_PARAMETER": 0x0B56, "GL_COLOR_MATERIAL": 0x0B57, "GL_DEPTH_TEST": 0x0B71,
-    "GL_MATRIX_MODE": 0x0BA0, "GL_NORMALIZE": 0x0BA1, "GL_VIEWPORT": 0x0BA2,
-    "GL_MODELVIEW_STACK_DEPTH": 0x0BA3, "GL_PROJECTION_STACK_DEPTH": 0x0BA4,
-    "GL_MODELVIEW_MATRIX": 0x0BA6, "GL_PROJECTION_MATRIX": 0x0BA7,
-    "GL_CURRENT_COLOR": 0x0B00, "GL_CURRENT_NORMAL": 0x0B02,
-    "GL_MAX_LIGHTS": 0x0D31, "GL_MAX_MODELVIEW_STACK_DEPTH": 0x0D36, "GL_MAX_PROJECTION_STACK_DEPTH": 0x0D38,
-    "GL_RESCALE_NORMAL": 0x803A, "GL_LIGHT_MODEL_COLOR_CONTROL": 0x81F8, "GL_SINGLE_COLOR": 0x81F9,
-    "GL_SEPARATE_SPECULAR_COLOR": 0x81FA,
-    "GL_AMBIENT": 0x1200, "GL_DIFFUSE": 0x1201, "GL_SPECULAR": 0x1202, "GL_POSITION": 0x1203,
-    "GL_SPOT_DIRECTION": 0x1204, "GL_SPOT_EXPONENT": 0x1205, "GL_SPOT_CUTOFF": 0x1206,
-    "GL_CONSTANT_ATTENUATION": 0x1207, "GL_LINEAR_ATTENUATION": 0x1208, "GL_QUADRATIC_ATTENUATION": 0x1209,
-    "GL_COMPILE": 0x1300, "GL_COMPILE_AND_EXECUTE": 0x1301,
-    "GL_BYTE": 0x1400, "GL_UNSIGNED_BYTE": 0x1401, "GL_SHORT": 0x1402, "GL_UNSIGNED_SHORT": 0x1403,
-    "GL_INT": 0x1404, "GL_UNSIGNED_INT": 0x1405, "GL_FLOAT": 0x1406, "GL_DOUBLE": 0x140A,
-    "GL_EMISSION": 0x1600, "GL_SHININESS": 0x1601, "GL_AMBIENT_AND_DIFFUSE": 0x1602, "GL_COLOR_INDEXES": 0x1603,
-    "GL_MODELVIEW": 0x1700, "GL_PROJECTION": 0x1701, "GL_TEXTURE": 0x1702,
-    "GL_FLAT": 0x1D00, "GL_SMOOTH": 0x1D01,
-    "GL_VERTEX_ARRAY": 0x8074, "GL_NORMAL_ARRAY": 0x8075, "GL_COLOR_ARRAY": 0x8076,
-    "GL_TEXTURE_COORD_ARRAY": 0x8078,
-    "GL_RENDER": 0x1C00, "GL_FEEDBACK": 0x1C01, "GL_3D_COLOR": 0x0602, "GL_4D_COLOR_TEXTURE": 0x0604,
-    "GL_LIGHT0": 0x4000, "GL_LIGHT1": 0x4001, "GL_LIGHT2": 0x4002, "GL_LIGHT3": 0x4003, "GL_LIGHT4": 0x4004,
-    "GL_LIGHT5": 0x4005, "GL_LIGHT6": 0x4006, "GL_LIGHT7": 0x4007,
-    "GL_COLOR_BUFFER_BIT": 0x4000, "GL_DEPTH_BUFFER_BIT": 0x0100, "GL_STENCIL_BUFFER_BIT": 0x0400,
-    "GL_ACCUM_BUFFER_BIT": 0x0200,
-    "GL_DEPTH_RANGE": 0x0B70, "GL_DEPTH_WRITEMASK": 0x0B72, "GL_DEPTH_CLEAR_VALUE": 0x0B73, "GL_DEPTH_FUNC": 0x0B74,
-    "GL_NEVER": 0x0200, "GL_LESS": 0x0201, "GL_EQUAL": 0x0202, "GL_LEQUAL": 0x0203, "GL_GREATER": 0x0204,
-    "GL_NOTEQUAL": 0x0205, "GL_GEQUAL": 0x0206, "GL_ALWAYS": 0x0207,
-}
-"""Spec name -> value, for every enum the modelled calls take (kept here so the oracle needs no OpenGL)."""
-
-ENUM_NAMES: dict[int, str] = {}
-for _name, _value in ENUMS.items():
-    # the buffer bits and GL_NO_ERROR share values with GL_LIGHT0, GL_NEVER, GL_FRONT_LEFT and GL_POINTS
-    if _name not in ("GL_COLOR_BUFFER_BIT", "GL_ACCUM_BUFFER_BIT", "GL_STENCIL_BUFFER_BIT", "GL_NO_ERROR"):
-        ENUM_NAMES.setdefault(_value, _name)
 
 # Argument kinds: enum, int, float, bool, floats (a fixed-size float vector: the v forms), array (client array
 # data: rows of numbers), indices (a list of ints).
@@ -430,8 +385,9 @@ def _arg_problem(kind: str, a: Any) -> str | None:
         ok = isinstance(a, tuple) and len(a) == n and all(_is_number(x) for x in a)
         return None if ok else f"{a!r}: must be a list of {n} numbers"
     if kind == "array":
-        ok = isinstance(a, tuple) and all(
-            isinstance(r, tuple) and all(_is_number(x) for x in r) for r in a)
+        ok = isinstance(a, tuple) and all(isinstance(r, tuple) for r in a) and (
+            set(map(type, chain.from_iterable(a))) <= {float, int}  # the common case, a set of types at once
+            or all(_is_number(x) for r in a for x in r))
         return None if ok else "must be a list of rows of numbers (the array's elements)"
     if kind == "indices":
         ok = isinstance(a, tuple) and all(isinstance(x, int) and not isinstance(x, bool) and x >= 0 for x in a)

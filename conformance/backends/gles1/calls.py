@@ -19,10 +19,11 @@ import numpy as np
 
 from conformance.backends.gles1.fixed import to_fixed
 from conformance.capabilities import GLES_11_LACKS
-from oracle.calls import Call, enum_value, point_loop_at
+from oracle.calls import Call, enum_arg, enum_value, point_loop_at
+from oracle.gl_spec import enum
 
 STYLES = ("float", "fixed")
-GL_FIXED = "0x140C"  # OpenGL ES's GLfixed array type (no desktop GL name)
+GL_FIXED = enum_arg(enum("GL_FIXED"))  # OpenGL ES's GLfixed array type, a stream enum with no desktop GL name
 TRACKED_ONLY = ("GL_FRONT_AND_BACK", "GL_AMBIENT_AND_DIFFUSE")  # glColorMaterial: ES 1.1's only mode
 _KEPT = {"glViewport", "glMatrixMode", "glLoadIdentity", "glEnable", "glDisable", "glShadeModel", "glFrontFace",
          "glClear", "glEnableClientState", "glDrawArrays"}
