@@ -22,6 +22,7 @@ from itertools import chain
 from typing import Any
 
 import numpy as np
+
 from oracle.gl_spec import ENUM_NAMES, ENUMS
 
 FORMAT = "litmus-calls"

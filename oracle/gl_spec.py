@@ -105,6 +105,14 @@ MORE_ENUMS: dict[str, int] = {
     "GL_SECONDARY_COLOR_ARRAY": 0x845E,
     **{f"GL_CLIP_PLANE{i}": 0x3000 + i for i in range(6)},
     "GL_INVALID_FRAMEBUFFER_OPERATION": 0x0506, "GL_CONTEXT_LOST": 0x0507,
+    # the client arrays' pointer queries (glGetPointerv)
+    "GL_VERTEX_ARRAY_POINTER": 0x808E, "GL_NORMAL_ARRAY_POINTER": 0x808F, "GL_COLOR_ARRAY_POINTER": 0x8090,
+    "GL_TEXTURE_COORD_ARRAY_POINTER": 0x8092,
+    # OpenGL ES 1.1's framebuffer objects (OES_framebuffer_object), pixel reads and strings
+    "GL_RGBA8_OES": 0x8058, "GL_FRAMEBUFFER_OES": 0x8D40, "GL_RENDERBUFFER_OES": 0x8D41,
+    "GL_COLOR_ATTACHMENT0_OES": 0x8CE0, "GL_FRAMEBUFFER_COMPLETE_OES": 0x8CD5,
+    "GL_RGBA": 0x1908, "GL_PACK_ALIGNMENT": 0x0D05,
+    "GL_VENDOR": 0x1F00, "GL_RENDERER": 0x1F01, "GL_VERSION": 0x1F02, "GL_EXTENSIONS": 0x1F03,
 }
 """Enums litmus names outside the modelled calls' arguments (kept apart from ENUMS: a value there is written
 by its name in a call stream, one here by its number)."""

@@ -17,7 +17,7 @@ PACKAGES = ("oracle", "conformance")
 LAYERS = (
     ("oracle",),
     ("conformance.vocabulary", "conformance.versions", "conformance.capabilities"),
-    ("conformance.glcalls", "conformance.strategies", "conformance.expectations", "conformance.backends",
+    ("conformance.strategies", "conformance.expectations", "conformance.backends",
      "conformance.trace", "conformance.stream_machine"),
     ("conformance.verdict", "conformance.feature_scenes", "conformance.defects", "conformance.report"),
     ("conformance.harness",),
@@ -228,8 +228,6 @@ GL_SPEC = ROOT / "oracle" / "gl_spec.py"
 # so the list can only shrink): the scene translation's own enum table, the ES 1.1 executor's framebuffer and
 # string enums, the desktop stream executor's table of the defaults it resets
 SECOND_HOMES = {
-    "conformance/glcalls.py": "enum",
-    "conformance/backends/gles1/run.py": "enum",
     "conformance/backends/desktop/stream_run.py": "default",
 }
 # table 2.10's values no other number of GL's lighting state has: a tuple of them outside gl_spec.py is a copy

@@ -14,7 +14,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conformance.backends.probes import point_matrices, probe_stream, read_back_text
-from conformance.glcalls import GLenum, legacy_calls
 from oracle.calls import Call, CallStream, enum_value, point_loop_at, read_stream, stream_problems, to_c, write_stream
 from oracle.glstate.machine import execute
 from oracle.lighting import shade
@@ -100,8 +99,6 @@ def test_light_beyond_gl_light7_is_the_c_expression_and_its_value() -> None:
     (enable,) = [c for c in state_calls(Scene(lights=(Light(index=9),))) if c.name == "glEnable" and
                  c.args[0] != "GL_LIGHTING"]
     assert enable == Call("glEnable", ("GL_LIGHT0 + 9",)) and enum_value(enable.args[0]) == 0x4009
-    legacy = legacy_calls([enable])[0]
-    assert legacy.args == (GLenum("GL_LIGHT0 + 9", 0x4009),) and str(legacy) == str(enable)
 
 
 def test_client_arrays_are_the_scenes_own_values_and_survive_json() -> None:

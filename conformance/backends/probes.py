@@ -23,7 +23,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from conformance.glcalls import GLCall, legacy_calls
 from oracle.calls import Call, CallStream, call
 from oracle.matrices import column_major, matrix
 from oracle.scene import IDENTITY, Scene
@@ -153,11 +152,6 @@ def feedback_buffer_size(scene: Scene) -> int:
     return 2 * (3 * max(n, 1)) * (3 * FEEDBACK_VERTEX_FLOATS + 2) + 16
 
 
-def feedback_calls(scene: Scene) -> tuple[list[GLCall], FeedbackPlan]:
-    """The feedback probe's calls in the form the oracle backend's error emulation reads, and the plan."""
-    ps = probe_stream("feedback", scene)
-    return legacy_calls(ps.stream.calls), feedback_plan(scene)
-
 
 TOKENS = {0x0700: "pass_through", 0x0701: "point", 0x0702: "line", 0x0703: "polygon", 0x0704: "bitmap",
           0x0705: "draw_pixel", 0x0706: "copy_pixel", 0x0707: "line_reset"}
@@ -282,10 +276,6 @@ def point_draw_calls(scene: Scene) -> list[Call]:
     return out
 
 
-def point_calls(scene: Scene) -> list[GLCall]:
-    """The point probe's calls in the form the oracle backend's error emulation reads."""
-    return legacy_calls(probe_stream("point", scene).stream.calls)
-
 
 # ----------------------------------------------------------------------------------------------------------
 # Image
@@ -297,10 +287,6 @@ def image_size(scene: Scene, size: tuple[int, int] | None) -> tuple[int, int]:
         return int(size[0]), int(size[1])
     return max(1, int(scene.viewport[2])), max(1, int(scene.viewport[3]))
 
-
-def image_calls(scene: Scene, size: tuple[int, int] | None = None, style: str = "arrays") -> list[GLCall]:
-    """The image probe's calls in the form the oracle backend's error emulation reads."""
-    return legacy_calls(probe_stream("image", scene, size=size, style=style).stream.calls)
 
 
 # ----------------------------------------------------------------------------------------------------------

@@ -32,7 +32,7 @@ class EGLContext:
         self.egl = EGL
         self.name = name
         try:
-            self._create()
+            self.create_context()
         except BackendUnavailable:
             raise
         except Exception as exc:  # PyOpenGL's EGLError: name the call and the EGL error, not the repr
@@ -41,7 +41,8 @@ class EGLContext:
             raise BackendUnavailable(name, f"{op} failed: {getattr(err, 'name', err)} "
                                      f"(EGL_PLATFORM={os.environ.get('EGL_PLATFORM', '')!r})") from None
 
-    def _create(self) -> None:
+    def create_context(self) -> None:
+        """Display, config, pbuffer and context, made current; a subclass with other choices overrides it."""
         EGL = self.egl
         self.display = EGL.eglGetDisplay(EGL.EGL_DEFAULT_DISPLAY)
         if not self.display:

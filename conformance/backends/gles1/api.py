@@ -17,6 +17,7 @@ import numpy as np
 from conformance.backends.desktop.gl_errors import ERROR_NAMES
 from conformance.backends.desktop.stream_run import GLApi
 from conformance.backends.gles1.calls import GL_FIXED, SIGNATURES
+from oracle.gl_spec import enum
 
 _KIND_TYPES = {"enum": ctypes.c_uint, "intenum": ctypes.c_uint, "int": ctypes.c_int, "float": ctypes.c_float,
                "fixed": ctypes.c_int}
@@ -24,7 +25,8 @@ _OWN = {"glIsEnabled": (ctypes.c_ubyte, (ctypes.c_uint,)), "glGetPointerv": (Non
         "glGetIntegerv": (None, (ctypes.c_uint, ctypes.c_void_p)), "glGetError": (ctypes.c_uint, ()),
         "glClearColor": (None, (ctypes.c_float,) * 4)}
 """Entry points the executor and the backend call that no probe stream holds: (restype, argtypes)."""
-CLIENT_ARRAYS = ((0x8074, 0x808E), (0x8075, 0x808F), (0x8076, 0x8090), (0x8078, 0x8092))
+CLIENT_ARRAYS = tuple((enum(f"GL_{kind}_ARRAY"), enum(f"GL_{kind}_ARRAY_POINTER"))
+                      for kind in ("VERTEX", "NORMAL", "COLOR", "TEXTURE_COORD"))
 """OpenGL ES 1.1's client arrays (vertex, normal, colour, texture coordinate) and the query of each pointer."""
 
 

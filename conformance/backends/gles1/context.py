@@ -72,12 +72,12 @@ class GLES1Context(EGLContext):
         self.chosen = choose_libraries(name)
         super().__init__(name)
 
-    def _create(self) -> None:
+    def create_context(self) -> None:
         """EGLContext's sequence with the ES choices: EGL_OPENGL_ES_BIT, EGL_OPENGL_ES_API, client version 1."""
         real = self.egl
         self.egl = _ES1(real)  # type: ignore[assignment]
         try:
-            super()._create()
+            super().create_context()
         except BackendUnavailable as exc:
             raise BackendUnavailable(self.name, exc.reason.replace("desktop OpenGL", "OpenGL ES 1")) from None
         finally:

@@ -28,15 +28,19 @@ from conformance.backends.gles1.spec import CALL_STYLES
 from conformance.backends.probes import ProbeStream, probe_stream
 from conformance.capabilities import GLES_11, capabilities_of
 from oracle.calls import ENUMS, Call, CallStream, call
+from oracle.gl_spec import enum
 from oracle.scene import Scene
 from oracle.scene_calls import light_enum
 
 COLOR_BITS = 8
-GL_RGBA8_OES = 0x8058
-FRAMEBUFFER, RENDERBUFFER, COLOR_ATTACHMENT0, FRAMEBUFFER_COMPLETE = 0x8D40, 0x8D41, 0x8CE0, 0x8CD5
-GL_RGBA, GL_UNSIGNED_BYTE, GL_PACK_ALIGNMENT = 0x1908, 0x1401, 0x0D05
-GL_VENDOR, GL_RENDERER, GL_VERSION, GL_EXTENSIONS = 0x1F00, 0x1F01, 0x1F02, 0x1F03
-GL_MAX_LIGHTS, GL_MAX_MODELVIEW_STACK_DEPTH, GL_MAX_PROJECTION_STACK_DEPTH = 0x0D31, 0x0D36, 0x0D38
+GL_RGBA8_OES = enum("GL_RGBA8_OES")
+FRAMEBUFFER, RENDERBUFFER, COLOR_ATTACHMENT0, FRAMEBUFFER_COMPLETE = (enum(f"GL_{n}_OES") for n in (
+    "FRAMEBUFFER", "RENDERBUFFER", "COLOR_ATTACHMENT0", "FRAMEBUFFER_COMPLETE"))
+GL_RGBA, GL_UNSIGNED_BYTE, GL_PACK_ALIGNMENT = enum("GL_RGBA"), enum("GL_UNSIGNED_BYTE"), enum("GL_PACK_ALIGNMENT")
+GL_VENDOR, GL_RENDERER, GL_VERSION, GL_EXTENSIONS = (enum(n) for n in ("GL_VENDOR", "GL_RENDERER", "GL_VERSION",
+                                                                        "GL_EXTENSIONS"))
+GL_MAX_LIGHTS, GL_MAX_MODELVIEW_STACK_DEPTH, GL_MAX_PROJECTION_STACK_DEPTH = (enum(n) for n in (
+    "GL_MAX_LIGHTS", "GL_MAX_MODELVIEW_STACK_DEPTH", "GL_MAX_PROJECTION_STACK_DEPTH"))
 LIGHT_VECTORS = ("ambient", "diffuse", "specular", "position", "spot_direction")
 LIGHT_SCALARS = ("spot_exponent", "spot_cutoff", "constant_attenuation", "linear_attenuation",
                  "quadratic_attenuation")

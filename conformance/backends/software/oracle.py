@@ -3,7 +3,7 @@
 It must pass every check the suite makes (the suite's sanity check). Every probe runs its calls on the
 oracle's state machine (``oracle.glstate.machine.execute``), which gives the GL errors the calls raise (an
 erroneous call leaves its state as it was), the state glGet* reads, and each draw's Scene and shading
-(``shade_draw``). A scene probe's calls reach the machine through one adapter, ``probe_stream``. On top of
+(``shade_draw``). A scene probe's stream is the one the GL backends run (``probes.probe_stream``). On top of
 the machine the backend models what the probes observe: the feedback projection and primitive order,
 front/back selection by window-space area, culling, flat shading's provoking vertex, and a small rasteriser
 for the image probe (pixel centres, perspective-correct interpolation; edge pixels are not modelled exactly,
@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -28,86 +28,43 @@ from conformance.backends.base import ProbeResult
 from conformance.backends.probes import (
     LINE_PRIMITIVES,
     POLYGON_PRIMITIVES,
-    feedback_calls,
+    ProbeStream,
     feedback_plan,
     front_facing,
-    image_calls,
     image_size,
-    point_calls,
     primitives,
+    probe_stream,
     provoking_vertex,
 )
 from conformance.backends.stream_feedback import error_read_points
-from conformance.glcalls import ArrayRef, GLCall, GLenum, PointLoop, gl_calls, to_stream
 from conformance.vocabulary import STREAM_PROBE
-from oracle.calls import Call, CallStream
+from oracle.calls import Call, CallStream, point_loop_at
 from oracle.geometry import window_coordinates
 from oracle.glstate.machine import Draw, Execution, GLState, execute, shade_draw
 from oracle.matrices import matrix
 from oracle.scene import MAX_LIGHTS, Scene, Vertices
+from oracle.scene_calls import scene_stream
 from oracle.shading import Shading
 
-FEEDBACK_PLUMBING = ("glFeedbackBuffer", "glRenderMode", "glTexCoordPointer")
-"""The feedback probe's own calls around the scene's (the buffer, the render mode, the vertex-index texture
-coordinates): they decide what GL returns, not what it lights, and the state machine does not model them."""
 
-
-@dataclass(frozen=True)
-class ProbeStream:
-    """A scene probe's calls as the state machine runs them: the stream, and for each of its calls the call the
-    GL backends make for it and its index among theirs (what their ``gl_errors`` name)."""
-
-    stream: CallStream
-    sent: tuple[GLCall, ...]
-    at: tuple[int, ...]
-
-
-def _plumbing(c: Any) -> bool:
-    return c.name in FEEDBACK_PLUMBING or (c.name == "glEnableClientState"
-                                           and str(c.args[0]) == "GL_TEXTURE_COORD_ARRAY")
-
-
-def probe_stream(probe: str, scene: Scene, size: tuple[int, int] | None = None) -> ProbeStream:
-    """The calls a scene probe makes (conformance.backends.probes) as a call stream for the state machine.
-
-    The feedback probe's plumbing (FEEDBACK_PLUMBING, the texture coordinate array) is left out; the point
-    probe's per-vertex loop becomes one glDrawArrays(GL_POINTS, 0, n): the loop loads a projection per vertex
-    to place it on a pixel of its own, which moves where a vertex lands, never its colour."""
-    if probe == "feedback":
-        sent: list[Any] = feedback_calls(scene)[0]
-        kept = [(k, c) for k, c in enumerate(sent) if not _plumbing(c)]
-    elif probe == "point":
-        sent = point_calls(scene)
-        points = GLCall("glDrawArrays", (GLenum.named("GL_POINTS"), 0, len(scene.vertices)))
-        kept = [(k, points if isinstance(c, PointLoop) else c) for k, c in enumerate(sent)]
-    elif probe == "image":
-        kept = list(enumerate(image_calls(scene, size)))
-    else:
-        raise ValueError(f"probe {probe!r}: not a scene probe (feedback, point, image)")
-    calls = tuple(c for _, c in kept)
-    return ProbeStream(_stream_of(calls), calls, tuple(k for k, _ in kept))
-
-
-def _stream_of(calls: Sequence[GLCall]) -> CallStream:
-    """``to_stream(calls)``, each client array made rows of numbers by numpy at once rather than one number at a
-    time (the same floats: a scene's arrays hold thousands of them)."""
-    def empty(c: GLCall) -> GLCall:
-        return GLCall(c.name, tuple(ArrayRef(a.name, np.zeros(0)) if isinstance(a, ArrayRef) else a for a in c.args))
-
-    def rows(a: ArrayRef) -> tuple[tuple[float, ...], ...]:
-        data = np.asarray(a.data, dtype=np.float64)
-        return tuple(map(tuple, (data.reshape(data.shape[0], -1) if data.ndim > 1 else data.reshape(-1, 1)).tolist()))
-
-    stream = to_stream([empty(c) for c in calls])
-    return replace(stream, calls=tuple(
-        Call(s.name, tuple(rows(a) if isinstance(a, ArrayRef) else b for a, b in zip(c.args, s.args, strict=True)))
-        if any(isinstance(a, ArrayRef) for a in c.args) else s for c, s in zip(calls, stream.calls, strict=True)))
+def machine_stream(ps: ProbeStream) -> CallStream:
+    """A probe's stream as the state machine runs it: the point probe's per-vertex loop (glLoadMatrixf +
+    glDrawArrays(GL_POINTS, i, 1) per vertex) as one glDrawArrays(GL_POINTS, 0, n) at the loop's first call,
+    since the loop loads a projection per vertex to place it on a pixel of its own, which moves where a vertex
+    lands, never its colour; the calls before the loop keep their indices."""
+    calls = ps.stream.calls
+    for k in range(len(calls)):
+        pairs = point_loop_at(calls, k)
+        if pairs >= 1 and calls[k + 1].args[1] == 0:
+            return replace(ps.stream, calls=(*calls[:k], Call("glDrawArrays", ("GL_POINTS", 0, pairs)),
+                                             *calls[k + 2 * pairs:]))
+    return ps.stream
 
 
 def scene_as_drawn(scene: Scene, max_lights: int = MAX_LIGHTS) -> Scene:
-    """The Scene GL lights after the scene's own calls (``gl_calls``): a call GL rejects leaves its state at
+    """The Scene GL lights after the scene's own calls (``scene_stream``): a call GL rejects leaves its state at
     GL's default, as the state machine's draw of them says."""
-    (draw,) = execute(to_stream(gl_calls(scene)), max_lights=max_lights).draws
+    (draw,) = execute(scene_stream(scene), max_lights=max_lights).draws
     return draw.scene
 
 
@@ -159,9 +116,9 @@ class OracleBackend:
     def _scene_run(self, probe: str, scene: Scene, size: tuple[int, int] | None = None) \
             -> tuple[Draw, list[dict], dict]:
         """The probe's one draw on the state machine, the GL errors its calls raise, the state glGet* reads."""
-        sent = probe_stream(probe, scene, size)
-        ex = execute(sent.stream, max_lights=self.max_lights)
-        errors = [{"call": str(sent.sent[e.call]), "error": e.error, "index": sent.at[e.call]} for e in ex.errors]
+        stream = machine_stream(probe_stream(probe, scene, size=size))
+        ex = execute(stream, max_lights=self.max_lights)
+        errors = [{"call": str(stream.calls[e.call]), "error": e.error, "index": e.call} for e in ex.errors]
         (draw,) = ex.draws
         return draw, errors, probe_state(ex.state)
 
