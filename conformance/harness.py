@@ -19,9 +19,9 @@ from typing import Any
 import numpy as np
 
 from conformance.capabilities import FULL, Capabilities, capabilities_of
-from conformance.expectations import NONE as NO_EXPECTATIONS
-from conformance.expectations import Deviation, Expectations
-from conformance.verdict.known import recognise
+from conformance.deviations.expectations import NONE as NO_EXPECTATIONS
+from conformance.deviations.expectations import Deviation, Expectations
+from conformance.verdict.known import draw_second_look, fixed_verdict, recognise, recognise_stream
 from conformance.verdict.scene import (
     Judgement,
     PixelJudgement,
@@ -333,12 +333,9 @@ class Check:
         size = stream_image_size(execution) if image and "image" in self.session.probes else None
         result = self.session.run_probe(STREAM_PROBE, stream, size=size)
 
-        def second_look(draw: Any, sub: Any, judgement: Judgement, shading: Any) -> Judgement:
-            return recognise(draw.scene, sub, judgement, self.session.expectations, feature=self.feature,
-                             test=self.test, shading=shading)
-
-        judgement = judge_stream(stream, execution, result, second_look, self.session.expectations.error_models,
-                                 self.session.limits())
+        second_look = draw_second_look(self.session.expectations, feature=self.feature, test=self.test)
+        judgement = recognise_stream(stream, execution, result, self.session.expectations.error_models, second_look,
+                                     self.session.limits())
         if judgement.status == Status.KNOWN:
             self._count_known(judgement)
         _target(judgement)
@@ -357,16 +354,11 @@ class Check:
         execution = self.session.execute(stream)
         result = self.session.run_probe(STREAM_PROBE, stream, size=None)
         exact = judge_stream(stream, execution, result)
-        judgement = judge_stream(stream, execution, result, None, self.session.expectations.error_models,
-                                 self.session.limits())
+        judgement = recognise_stream(stream, execution, result, self.session.expectations.error_models, None,
+                                     self.session.limits())
         fixed = exact.status <= Status.AMBIGUOUS
         if fixed:
-            source = self.session.expectations.source or "the expectations"
-            judgement = replace(exact, status=Status.PASS if self.session.allow_fixed else Status.FAIL,
-                                detail=f"deviation {deviation.name!r} is fixed: its minimal stream matches GL 2.1; "
-                                       f"remove it from {source}"
-                                       + (" (allowed by --allow-fixed)" if self.session.allow_fixed
-                                          else " (or pass --allow-fixed)"))
+            judgement = fixed_verdict(exact, deviation, self.session.expectations, self.session.allow_fixed)
         elif judgement.status == Status.KNOWN:
             judgement.exact_status = exact.status.label
             self._count_known(judgement)
@@ -416,12 +408,7 @@ class Check:
         failing = []
         for exact, judgement, result in judged:
             if fixed:
-                source = self.session.expectations.source or "the expectations"
-                detail = (f"deviation {deviation.name!r} is fixed: its minimal scene matches GL 2.1 on the "
-                          f"{exact.probe} probe; remove it from {source}"
-                          + (" (allowed by --allow-fixed)" if self.session.allow_fixed else " (or pass --allow-fixed)"))
-                judgement = replace(exact, status=Status.PASS if self.session.allow_fixed else Status.FAIL,
-                                    detail=detail)
+                judgement = fixed_verdict(exact, deviation, self.session.expectations, self.session.allow_fixed)
             self._record(scene, judgement, result, deviation=deviation.name, fixed=fixed)
             if judgement.status == Status.KNOWN:
                 self._count_known(judgement)

@@ -83,11 +83,11 @@ def pytest_configure(config: pytest.Config) -> None:
         config.addinivalue_line("markers", f"{name}: litmus feature: {description}")
 
 
-def expectations_of(config: pytest.Config):  # -> conformance.expectations.Expectations
+def expectations_of(config: pytest.Config):  # -> conformance.deviations.expectations.Expectations
     """The known deviations this session judges with (read once; a bad file is a usage error)."""
     cached = getattr(config, "_litmus_expectations", None)
     if cached is None:
-        from conformance.expectations import ExpectationsError, choose_expectations
+        from conformance.deviations.expectations import ExpectationsError, choose_expectations
 
         backend = _option(config, "--backend", "litmus_backend") or DEFAULT_BACKEND
         try:

@@ -67,7 +67,7 @@ class EyeGeometry:
 def eye_geometry(scene: Scene, model: t.ErrorModel | None, dtype: type = np.float64, *,
                  divide_w: bool = True) -> EyeGeometry:
     """The per-vertex eye-space quantities. ``divide_w=False``: V is (M v).xyz, its w dropped instead of divided
-    out (the eye_w_undivided deviation, oracle/deviations.py); a w of 0 is then no undefined result."""
+    out (``ShadingVariant.divide_w``, oracle.shading_variant); a w of 0 is then no undefined result."""
     v = scene.vertices
     n_vertices = len(v)
     pos = [t.track(v.position[:, k].astype(dtype), model) for k in range(4)]

@@ -24,34 +24,24 @@ those vertices and returns the envelope of both sides (``*_lo`` / ``*_hi``). Ver
 is undefined (a light at the vertex, a zero normal under GL_NORMALIZE, a zero half vector, ...) are flagged
 separately and their envelope is the whole [0, 1].
 
-``shade(scene, deviations=(...))`` computes what a known deviating implementation computes instead (the models
-of oracle/deviations.py): a replaced specular factor in ``_light_face``, the undivided eye-space vertex in
-``eye_geometry``, the material held after colour-material switches in ``effective_material``, a back colour's
-free green and blue; each model's own discontinuities are flagged and enveloped like GL's.
+``shade(scene, variant=...)`` computes something other than GL 2.1's equation where an ``oracle.shading_variant``
+replaces a step of it (the models of implementations that fill one in are outside the oracle): the specular factor
+in ``_light_face``, the undivided eye-space vertex in ``eye_geometry``, the material held when drawing starts, a
+back colour's free green and blue; each replaced step's own discontinuities are flagged and enveloped like GL's.
 """
 
 from __future__ import annotations
 
-from collections.abc import Collection
+from collections.abc import Callable, Collection
 from dataclasses import dataclass, replace
-from typing import NamedTuple
 
 import numpy as np
 
 from oracle import tracked as t
-from oracle.deviations import (
-    COLOR_MATERIAL_SWITCH,
-    FLOAT32_LOG_MAX,
-    LIT_EXPONENT_LIMIT,
-    check_deviations,
-    light_has_attenuation,
-    shininess_is_zero,
-    stale_back_product,
-)
 from oracle.float32 import float32_scene
 from oracle.geometry import EyeGeometry, Vec, eye_geometry, eye_light, unit
 from oracle.gl_ranges import check_gl_ranges
-from oracle.scene import DEFAULT_COLOR, Light, Materials, Scene, effective_material
+from oracle.scene import Light, Material, Materials, Scene, colour_array_sent
 from oracle.shading import (
     FACES,
     GUARANTEED_RANGE,
@@ -64,13 +54,18 @@ from oracle.shading import (
     is_black,
     material_colors,
 )
+from oracle.shading_variant import (
+    FLOAT32_LOG_MAX,
+    FREE_GREEN_BLUE_FLAG,
+    GL,
+    OVERFLOW_FLAG,
+    STEP_FLAG,
+    OverflowingFactor,
+    ShadingVariant,
+    StepFactor,
+)
 
 SPECULAR_FORMS = ("blinn", "phong")  # GL's half vector, and the lecture's reflection vector (R.V)^n
-# the deviation models (oracle/deviations.py) that replace a term of the lighting equation here
-SELF_POWER = "attenuated_zero_shininess_lit"
-W_UNDIVIDED = "eye_w_undivided"
-POW_ZERO = {"front": "zero_shininess_lit_pow_front", "back": "zero_shininess_lit_pow_back"}
-BACK_RED_ONLY = "back_light_product_red_only"
 
 
 def _pow_cos(a_minus_b: Vec, scale: t.Value, exponent: float) -> tuple[t.Value, t.Value]:
@@ -105,38 +100,15 @@ def _cos_degrees(angle: float, model: t.ErrorModel | None, dtype: type) -> t.Val
 
 
 # ----------------------------------------------------------------------------------------------------------
-# The deviation models' own terms (their description, conditions and constants are in oracle/deviations.py)
+# The variation points' own terms (oracle.shading_variant)
 
 
-class _SelfPower(NamedTuple):
-    """LIT's specular factor on (d, d, d, d): d^min(d, 128) for d > 0, capped at float32's largest value."""
-
-    factor: t.Value  # (N,), and 1 where d <= 0: the limit from d > 0, the other side of GL's gate
-    log_power: t.Value  # (N,) min(d, 128) ln d (0 where d <= 0)
-    positive: np.ndarray  # (N,) d > 0
-
-
-def _lit_self_power(d: t.Value) -> _SelfPower:
-    """d^clamp(d, -128, 128) for d = n.VP > 0 (llvmpipe's pow is exp2(y log2 x)), with tracked bounds.
-
-    The factor is capped at float32's largest value: beyond it Mesa has inf (``lit_overflow``), and the cap is
-    the finite side of that edge.
-    """
-    dv = t.value(d)
-    positive = dv > 0.0
-    base = t.where(positive, d, 1.0)
-    exponent = t.where(dv > LIT_EXPONENT_LIMIT, LIT_EXPONENT_LIMIT, base)
-    log_power = exponent * t.log(base)
-    capped = t.where(t.value(log_power) > FLOAT32_LOG_MAX, FLOAT32_LOG_MAX, log_power)
-    return _SelfPower(t.where(positive, t.exp(capped), 1.0), log_power, positive)
-
-
-def _lit_overflow(power: _SelfPower, scale: t.Value, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Where the term att * spot * d^d overflows float32 in Mesa (its log beyond FLOAT32_LOG_MAX), and where
-    that is within the error bound. d^d = inf overflows even where att * spot = 0 (0 * inf = NaN)."""
+def _lit_overflow(power: OverflowingFactor, scale: t.Value, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Where the term att * spot * factor overflows float32 (its log beyond FLOAT32_LOG_MAX), and where that is
+    within the error bound. A factor of inf overflows even where att * spot = 0 (0 * inf = NaN)."""
     sv = np.broadcast_to(t.value(scale), (n,))
     lift: t.Value = 0.0
-    if np.any(sv > 1.0):  # att * spot > 1 (attenuation below 1) can overflow a finite d^d
+    if np.any(sv > 1.0):  # att * spot > 1 (attenuation below 1) can overflow a finite factor
         grown = sv > 1.0
         lift = t.where(grown, t.log(t.where(grown, scale, 1.0)), 0.0)
     total = power.log_power + lift
@@ -144,15 +116,6 @@ def _lit_overflow(power: _SelfPower, scale: t.Value, n: int) -> tuple[np.ndarray
     overflow = power.positive & ((t.value(power.log_power) > FLOAT32_LOG_MAX) | (margin > 0.0))
     edge = power.positive & (np.abs(margin) <= t.error(total))
     return np.broadcast_to(overflow, (n,)), np.broadcast_to(edge, (n,))
-
-
-def _lit_pow_zero(n_dot_h: t.Value) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """LIT's pow(max(n.h, 0), 0) on llvmpipe (pow(0, y) = 0): (factor, the factor on the other side of n.h = 0,
-    where n.h is within its error bound of 0)."""
-    v = t.value(n_dot_h)
-    factor = (v > 0.0).astype(v.dtype)
-    edge = np.abs(v) <= t.error(n_dot_h)
-    return factor, np.where(edge, 1.0 - factor, factor).astype(v.dtype), edge
 
 
 @dataclass
@@ -224,12 +187,12 @@ def _light_geometry(light: Light, geo: EyeGeometry, eye_dir: Vec, n: int, specul
 
 def _light_face(lg: _LightGeometry, light: Light, normal: Vec, normal_unit: Vec, normal_length: t.Value,
                 colors: MaterialColors, specular_form: str, model: t.ErrorModel | None,
-                dtype: type, self_power: bool = False, pow_zero: bool = False) -> dict:
+                dtype: type, overflowing: Callable[[t.Value], OverflowingFactor] | None = None,
+                stepped: Callable[[t.Value], StepFactor] | None = None) -> dict:
     """One light's terms for one face (normal already negated for the back face).
 
     ``choices``: the specular term's values on every side of its flagged edges (the envelope's inputs).
-    ``self_power`` / ``pow_zero``: the specular factor of the attenuated_zero_shininess_lit /
-    zero_shininess_lit_pow_* deviation instead of GL's (oracle/deviations.py).
+    ``overflowing`` / ``stepped``: the specular factor of n.VP / of n.h that replaces GL's (oracle.shading_variant).
     """
     ndotl = t.dot3(normal, lg.to_light)
     gate = t.value(ndotl) > 0.0
@@ -239,7 +202,7 @@ def _light_face(lg: _LightGeometry, light: Light, normal: Vec, normal_unit: Vec,
     diffuse = _col(t.maximum0(ndotl)) * d_prod
     n = len(gate)
     zeros = np.zeros(n, dtype=dtype)
-    power = _lit_self_power(ndotl) if self_power else None
+    power = overflowing(ndotl) if overflowing is not None else None
     if is_black(t.value(s_prod)):
         beyond = np.zeros(n, dtype=bool)
         if colors.shininess > 0.0 and lg.half is not lg.eye_dir:
@@ -264,8 +227,8 @@ def _light_face(lg: _LightGeometry, light: Light, normal: Vec, normal_unit: Vec,
     near_gate = np.abs(t.value(ndotl)) <= t.error(ndotl)
     pow_edge = np.zeros(n, dtype=bool)
     other: np.ndarray | None = None
-    if pow_zero:
-        factor, other, edge = _lit_pow_zero(ndoth)
+    if stepped is not None:
+        factor, other, edge = stepped(ndoth)
         pow_edge = edge & (gate | near_gate) & np.broadcast_to(np.any(t.value(s_prod) != 0.0, axis=-1), (n,))
     with np.errstate(over="ignore"):  # (n.h)^s beyond GL's range overflows here: flagged as beyond just below
         specular_on = _col(factor) * s_prod
@@ -301,12 +264,13 @@ def _col(x: t.Value) -> t.Value:
 
 def _shade_face(scene: Scene, face: str, colors: MaterialColors, geo: EyeGeometry,
                 lights: list[tuple[Light, _LightGeometry]], specular_form: str, model: t.ErrorModel | None,
-                dtype: type, undefined: np.ndarray, self_power: Collection[int] = (),
-                pow_zero: bool = False) -> tuple[FaceShading, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-    """One face's colours; also its specular-gate flags, beyond-range mask and the deviation models' flags.
+                dtype: type, undefined: np.ndarray, overflowing: Collection[int] = (),
+                variant: ShadingVariant = GL,
+                stepped: bool = False) -> tuple[FaceShading, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    """One face's colours; also its specular-gate flags, beyond-range mask and the replaced steps' flags.
 
-    ``self_power``: the indices of the lights whose specular factor is attenuated_zero_shininess_lit's,
-    ``pow_zero``: this face's specular factor is zero_shininess_lit_pow_*'s (oracle/deviations.py).
+    ``overflowing``: the indices of the lights whose specular factor is ``variant.overflowing_factor``'s,
+    ``stepped``: this face's specular factor is ``variant.stepped_factor``'s (oracle.shading_variant).
     """
     n = len(scene.vertices)
     sign = 1.0 if face == "front" else -1.0
@@ -336,7 +300,8 @@ def _shade_face(scene: Scene, face: str, colors: MaterialColors, geo: EyeGeometr
                                                           "n_dot_vp", "n_dot_h")}
     for light, lg in lights:
         terms = _light_face(lg, light, normal, normal_unit, geo.normal_length, colors, specular_form, model, dtype,
-                            light.index in self_power, pow_zero)
+                            variant.overflowing_factor if light.index in overflowing else None,
+                            variant.stepped_factor if stepped else None)
         scale = lg.attenuation * lg.spot
         if terms["power"] is not None:
             over, edge = _lit_overflow(terms["power"], scale, n)
@@ -391,17 +356,17 @@ def _shade_face(scene: Scene, face: str, colors: MaterialColors, geo: EyeGeometr
     pri_v, pri_e = t.value(primary), t.error(primary)
     sec_v, sec_e = t.value(secondary), t.error(secondary)
     model_flags: dict[str, np.ndarray] = {}
-    if self_power:
-        model_flags["lit_overflow"] = overflow_edge
+    if overflowing:
+        model_flags[OVERFLOW_FLAG] = overflow_edge
         negative = overflow_negative & overflow_seen[:, None]
         if separate:
-            sec_v, sec_e, lo_sec, hi_sec = _self_power_colour(sec_v, sec_e, lo_sec, hi_sec, overflow, overflow_edge,
+            sec_v, sec_e, lo_sec, hi_sec = _overflowed_colour(sec_v, sec_e, lo_sec, hi_sec, overflow, overflow_edge,
                                                               negative)
         else:
-            pri_v, pri_e, lo_pri, hi_pri = _self_power_colour(pri_v, pri_e, lo_pri, hi_pri, overflow, overflow_edge,
+            pri_v, pri_e, lo_pri, hi_pri = _overflowed_colour(pri_v, pri_e, lo_pri, hi_pri, overflow, overflow_edge,
                                                               negative)
-    if pow_zero:
-        model_flags["n_dot_h_zero"] = pow_edge
+    if stepped:
+        model_flags[STEP_FLAG] = pow_edge
     undefined = undefined | beyond
     lo_pri = np.where(undefined[:, None], -np.inf, lo_pri)
     hi_pri = np.where(undefined[:, None], np.inf, hi_pri)
@@ -438,15 +403,15 @@ def _shade_face(scene: Scene, face: str, colors: MaterialColors, geo: EyeGeometr
     ), gate_edge, beyond, model_flags
 
 
-def _self_power_colour(v: np.ndarray, e: np.ndarray, lo: np.ndarray, hi: np.ndarray, overflow: np.ndarray,
+def _overflowed_colour(v: np.ndarray, e: np.ndarray, lo: np.ndarray, hi: np.ndarray, overflow: np.ndarray,
                        edge: np.ndarray, negative: np.ndarray) -> tuple[np.ndarray, ...]:
-    """The colour that attenuated_zero_shininess_lit's specular term reaches: where it overflows float32 the RGB
-    is inf, or NaN (0 * inf, inf - inf), which llvmpipe clamps to 1; +inf stands for both. A channel where every
+    """The colour an overflowing specular factor's term reaches: where it overflows float32 the RGB is inf, or
+    NaN (0 * inf, inf - inf), which an implementation's clamp takes to 1; +inf stands for both. A channel where every
     overflowing term has a negative specular product (``negative``) is -inf instead, clamped to 0. Near the
-    threshold (``edge``) the envelope spans both sides: the finite side computed (d^d capped at float32's
+    threshold (``edge``) the envelope spans both sides: the finite side computed (the factor capped at float32's
     largest value) and the overflowed one.
 
-    d^d makes values far beyond 1 common, with bounds to match: where the whole interval v +- e clamps to the
+    Such a factor makes values far beyond 1 common, with bounds to match: where the whole interval v +- e clamps to the
     same end, the clamped colour is exact and its bound 0 (else every saturated vertex would go unjudged)."""
     over, near = overflow[:, None], edge[:, None]
     inf = np.where(negative, -np.inf, np.inf)  # the overflowed value of each channel
@@ -481,7 +446,7 @@ def _product_bound(x: np.ndarray, x_error: np.ndarray, bound: np.ndarray) -> np.
 
 
 def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
-          error_model: t.ErrorModel | None = None, terms: bool = True, deviations: Collection[str] = ()) -> Shading:
+          error_model: t.ErrorModel | None = None, terms: bool = True, variant: ShadingVariant = GL) -> Shading:
     """Light every vertex of ``scene`` as GL 2.1 specifies.
 
     ``specular``: "blinn" (GL's half vector) or "phong" (the lecture's reflection-vector form).
@@ -491,27 +456,26 @@ def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
     ``terms=False``: leave out the per-term breakdown (``FaceShading.terms`` is None); float64 GL-form
     scenes without an error model then take the compiled fast path (oracle/fast.py), whose arrays are
     read-only and may be shared (``primary_lo is primary`` where no vertex is undefined).
-    ``deviations``: names from oracle.deviations.DEVIATIONS, known deviations of an implementation to compute
-    instead of GL's equation (each changes only what its cause changes; ``()`` is GL 2.1). They take the general
-    path, with bounds and flags as usual (a model's own edges flagged under DEVIATION_FLAGS' names); they
-    combine with each other and with float32. The zero_shininess_lit_pow_* models are defined on GL's half
-    vector: with the Phong form they raise ValueError (the others apply to it as they stand).
-    Raises SceneError if GL would reject the scene's values, ValueError for an unknown deviation name.
+    ``variant``: steps of the equation replaced (oracle.shading_variant; ``GL`` is GL 2.1), what a model of an
+    implementation computes instead (conformance/deviations/ builds them by deviation name). Any other variant
+    takes the general path, with bounds and flags as usual (a replaced step's own edges flagged under
+    oracle.shading_variant's names); it combines with float32. A stepped specular factor is defined on GL's half
+    vector: with the Phong form it raises ValueError (the other steps apply to it as they stand).
+    Raises SceneError if GL would reject the scene's values.
     """
     if specular not in SPECULAR_FORMS:
         raise ValueError(f"specular = {specular!r}: must be one of {SPECULAR_FORMS}")
-    chosen = check_deviations(deviations)
-    if specular != "blinn" and chosen & set(POW_ZERO.values()):
-        raise ValueError(f"deviations {sorted(chosen & set(POW_ZERO.values()))} model n.h, GL's half vector: "
-                         f"they do not apply to specular = {specular!r}")
+    if specular != "blinn" and variant.stepped_factor is not None:
+        raise ValueError(f"a stepped specular factor models n.h, GL's half vector: it does not apply to "
+                         f"specular = {specular!r}")
     check_gl_ranges(scene)
-    stale = _stale_back_colour(scene) if BACK_RED_ONLY in chosen else None  # before the history is spent
-    if COLOR_MATERIAL_SWITCH in chosen:
-        scene = _held_material(scene, chosen)  # before float32_scene: which glMaterial calls are emitted counts
+    free = variant.free_green_blue(scene) if variant.free_green_blue is not None else None  # the history unspent
+    if variant.held_material is not None:
+        scene = _held_material(scene, variant.held_material)  # before float32_scene: which calls are emitted counts
     scene = float32_scene(scene)
     if not scene.lighting:
         return _unlit(scene, dtype)
-    if not chosen and not terms and error_model is None and dtype is np.float64 and specular == "blinn":
+    if variant == GL and not terms and error_model is None and dtype is np.float64 and specular == "blinn":
         # imported on first use: ``import oracle`` stays free of numba, and fast.py's numeric literals stay out
         # of the pool of source constants hypothesis draws from until a fast-path call loads them
         from oracle.fast import shade_fast
@@ -520,16 +484,12 @@ def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
         if fast is not None:
             return fast
     n = len(scene.vertices)
-    geo = eye_geometry(scene, error_model, dtype, divide_w=W_UNDIVIDED not in chosen)
+    geo = eye_geometry(scene, error_model, dtype, divide_w=variant.divide_w)
     lights = scene.enabled_lights
     faces = FACES if scene.light_model.two_side else ("front",)
     colors = {face: material_colors(scene, face, dtype) for face in faces}
-    zero_key = shininess_is_zero(colors["front"].shininess, colors[faces[-1]].shininess,
-                                 scene.light_model.two_side)
-    self_power = frozenset(
-        light.index for light in lights if SELF_POWER in chosen and zero_key and light_has_attenuation(
-            light.is_spot, float(t.value(eye_light(light).position[3])), light.attenuation))
-    pow_zero = {face: POW_ZERO[face] in chosen and not zero_key and colors[face].shininess == 0.0 for face in faces}
+    overflowing = frozenset(variant.overflowing_lights(scene)) if variant.overflowing_lights is not None else ()
+    stepped = frozenset(variant.stepped_faces(scene)) if variant.stepped_faces is not None else frozenset()
     if scene.light_model.local_viewer:
         eye_dir, eye_at_vertex = unit(tuple(-c for c in geo.vertex))
     else:
@@ -550,12 +510,12 @@ def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
     undefined_mask = any_mask(undefined, n)
     shaded = {}
     gate_edge = np.zeros(n, dtype=bool)
-    model_flags = {name: np.zeros(n, dtype=bool) for name, on in (("lit_overflow", SELF_POWER in chosen),
-                   ("n_dot_h_zero", bool(chosen & set(POW_ZERO.values())))) if on}
+    model_flags = {name: np.zeros(n, dtype=bool) for name, on in (
+        (OVERFLOW_FLAG, variant.overflowing_factor is not None), (STEP_FLAG, variant.stepped_factor is not None)) if on}
     for face in faces:
         shaded[face], edge, beyond, face_flags = _shade_face(scene, face, colors[face], geo, light_geo, specular,
-                                                             error_model, dtype, undefined_mask, self_power,
-                                                             pow_zero[face])
+                                                             error_model, dtype, undefined_mask, overflowing,
+                                                             variant, face in stepped)
         gate_edge |= edge
         for name, mask in face_flags.items():
             model_flags[name] |= mask
@@ -567,39 +527,26 @@ def shade(scene: Scene, *, specular: str = "blinn", dtype: type = np.float64,
         spot_edge |= lg.spot_edge
     flags = {"spot_edge": spot_edge & ~undefined_mask, "specular_gate": gate_edge & ~undefined_mask}
     flags.update({name: mask & ~undefined_mask for name, mask in model_flags.items()})
-    if BACK_RED_ONLY in chosen:
-        flags["stale_light_product"] = np.full(n, stale is not None and bool(lights)) & ~undefined_mask
-        if flags["stale_light_product"].any():
-            shaded["back"] = _stale_green_blue(shaded["back"], stale, flags["stale_light_product"])
+    if variant.free_green_blue is not None:
+        flags[FREE_GREEN_BLUE_FLAG] = np.full(n, free is not None and bool(lights)) & ~undefined_mask
+        if flags[FREE_GREEN_BLUE_FLAG].any():
+            shaded["back"] = _free_green_blue(shaded["back"], free, flags[FREE_GREEN_BLUE_FLAG])
     front = shaded["front"]
     return Shading(front, shaded.get("back", front), tuple(li.index for li in lights), flags,
                    {k: v for k, v in undefined.items() if v.any()})
 
 
-def _colour_array_sent(scene: Scene) -> bool:
-    """Whether GL's calls send per-vertex colours (conformance/glcalls.py): where they are not all white, or after
-    colour-material stages. Without them the colour is constant, and colour material reads the material state."""
-    return bool(scene.color_material.history) or not np.all(scene.vertices.color == DEFAULT_COLOR)
-
-
-def _held_material(scene: Scene, chosen: Collection[str]) -> Scene:
-    """The scene with the material the implementation holds after its colour-material calls (``effective_material``
-    with the deviations) as its glMaterial state, the history then spent; without per-vertex colours the tracked
-    properties are that material's too (colour material off)."""
-    held = Materials(*(effective_material(scene, face, deviations=chosen) for face in FACES))
+def _held_material(scene: Scene, held_material: Callable[[Scene, str], Material]) -> Scene:
+    """The scene with the material the implementation holds after its colour-material calls as its glMaterial
+    state, the history then spent; without per-vertex colours the tracked properties are that material's too
+    (colour material off)."""
+    held = Materials(*(held_material(scene, face) for face in FACES))
     cm = scene.color_material
     return replace(scene, material=held, color_material=replace(cm, history=(),
-                                                                enabled=cm.enabled and _colour_array_sent(scene)))
+                                                                enabled=cm.enabled and colour_array_sent(scene)))
 
 
-def _stale_back_colour(scene: Scene) -> str | None:
-    """back_light_product_red_only's cause (oracle/deviations.py): the back colour it reaches, if any."""
-    cm = scene.color_material
-    return stale_back_product(scene.lighting and scene.light_model.two_side, cm.enabled, cm.face, cm.mode,
-                              scene.light_model.separate_specular, _colour_array_sent(scene))
-
-
-def _stale_green_blue(back: FaceShading, colour: str, where: np.ndarray) -> FaceShading:
+def _free_green_blue(back: FaceShading, colour: str, where: np.ndarray) -> FaceShading:
     """The back face with its ``colour``'s green and blue free: envelope [0, 1] where flagged."""
     lo, hi = getattr(back, f"{colour}_lo").copy(), getattr(back, f"{colour}_hi").copy()
     lo[where, 1:3] = 0.0

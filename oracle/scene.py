@@ -14,13 +14,11 @@ test its errors). The JSON form is in ``oracle.scene_json``, the float32 roundin
 from __future__ import annotations
 
 import math
-from collections.abc import Collection, Iterable, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
-
-from oracle.deviations import COLOR_MATERIAL_SWITCH, check_deviations, mesa_color_material
 
 FORMAT_VERSION = 1
 MAX_LIGHTS = 8  # GL 2.1 guarantees at least 8; Mesa exposes exactly 8
@@ -178,37 +176,14 @@ class ColorMaterial:
 MATERIAL_COLORS = ("emission", "ambient", "diffuse", "specular")
 
 
-def effective_material(scene: Scene, face: str, *, deviations: Collection[str] = ()) -> Material:
+def effective_material(scene: Scene, face: str) -> Material:
     """The material GL holds for ``face`` when drawing starts: the glMaterial values, then the colour each
-    colour-material stage switched away from left in the properties it tracked.
-
-    ``deviations`` (names in oracle.deviations.DEVIATIONS; only color_material_switch_alternates changes the
-    material): what that implementation holds instead, which is also what its glGetMaterialfv returns.
-    """
+    colour-material stage switched away from left in the properties it tracked."""
     mat = getattr(scene.material, face)
-    if COLOR_MATERIAL_SWITCH in check_deviations(deviations) and scene.color_material.enabled:
-        held = _mesa_material(scene)
-        return replace(mat, **{p: held[(face, p)] for p in MATERIAL_COLORS})
     for stage in scene.color_material.history:
         tracker = ColorMaterial(True, stage.face, stage.mode)
         mat = replace(mat, **{p: tuple(stage.color) for p in MATERIAL_COLORS if tracker.tracks(face, p)})
     return mat
-
-
-def _mesa_material(scene: Scene) -> dict[tuple[str, str], tuple[float, ...]]:
-    """Every face's colours after the history's calls as Mesa runs them (oracle.deviations.mesa_color_material).
-
-    glcalls emits a glMaterial call for each property that differs from GL's default on some face, so those
-    are the values buffered when the stages start.
-    """
-    default = Material()
-    faces = {f: getattr(scene.material, f) for f in ("front", "back")}
-    material = {(f, p): getattr(m, p) for f, m in faces.items() for p in MATERIAL_COLORS}
-    pending = {k: c for k, c in material.items() if c != getattr(default, k[1])}
-    shininess_calls = [m.shininess for m in faces.values() if m.shininess != default.shininess]
-    cm = scene.color_material
-    stages = [(stage.face, stage.mode, stage.color) for stage in cm.history]
-    return mesa_color_material(material, pending, shininess_calls, stages, (cm.face, cm.mode))
 
 
 DEFAULT_NORMAL: Vec3 = (0.0, 0.0, 1.0)  # GL's initial current normal
@@ -428,3 +403,9 @@ def structure_problems(scene: Scene) -> list[Problem]:
             out.append(Problem("vertices", f"{n} vertices",
                                f"{scene.primitive} needs at least {least} vertices, a multiple of {multiple}"))
     return out
+
+
+def colour_array_sent(scene: Scene) -> bool:
+    """Whether GL's calls send per-vertex colours (conformance/glcalls.py): where they are not all white, or after
+    colour-material stages. Without them the colour is constant, and colour material reads the material state."""
+    return bool(scene.color_material.history) or not np.all(scene.vertices.color == DEFAULT_COLOR)

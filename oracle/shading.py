@@ -65,7 +65,7 @@ class Shading:
     front: FaceShading
     back: FaceShading  # the same object as front without two-sided lighting
     light_indices: tuple[int, ...]  # order of the L axis in Terms
-    # name -> (N,) bool, see DISCONTINUITY_FLAGS (and oracle.deviations.DEVIATION_FLAGS with deviations)
+    # name -> (N,) bool, see DISCONTINUITY_FLAGS (and oracle.shading_variant's flags with a variant)
     flags: dict[str, np.ndarray] = field(default_factory=dict)
     undefined: dict[str, np.ndarray] = field(default_factory=dict)  # name -> (N,) bool
 

@@ -1,7 +1,8 @@
 """Mesa's llvmpipe through OSMesa, wrapped: as it is, with an extra error added, or with a deviation repaired.
 
 They test known-deviation recognition end to end against the real Mesa: used as
-``litmus run --backend tests.mesa_wrappers:MesaAsIs --expectations conformance/expectations/osmesa-llvmpipe.json``
+``litmus run --backend tests.mesa_wrappers:MesaAsIs --expectations
+conformance/deviations/expectations/osmesa-llvmpipe.json``
 (their names are not Mesa's, so the expectations are given explicitly, as a user wrapping a built-in would).
 """
 
@@ -17,6 +18,7 @@ import numpy as np
 os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")  # before OpenGL is imported, in the worker process
 os.environ.setdefault("GALLIUM_DRIVER", "llvmpipe")
 
+from conformance.deviations.variants import shading_variant
 from oracle.lighting import shade
 from oracle.scene import Scene, Vertices
 
@@ -91,7 +93,7 @@ class MesaPlusErrorInDeviation1(MesaAsIs):
         if result.probe == "image" or not scene.lighting:
             return result
         exact = shade(scene)  # the general path for both, so only the deviation tells them apart
-        model = shade(scene, deviations=("attenuated_zero_shininess_lit",))
+        model = shade(scene, variant=shading_variant(("attenuated_zero_shininess_lit",)))
         applies = np.any(exact.front.primary != model.front.primary, axis=1) | \
             np.any(exact.front.secondary != model.front.secondary, axis=1)
         return _shifted(result, _rows(result, applies))

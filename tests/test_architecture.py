@@ -17,7 +17,7 @@ PACKAGES = ("oracle", "conformance")
 LAYERS = (
     ("oracle",),
     ("conformance.vocabulary", "conformance.versions", "conformance.capabilities"),
-    ("conformance.glcalls", "conformance.strategies", "conformance.expectations", "conformance.backends",
+    ("conformance.glcalls", "conformance.strategies", "conformance.deviations", "conformance.backends",
      "conformance.trace", "conformance.stream_machine"),
     ("conformance.verdict", "conformance.feature_scenes", "conformance.defects", "conformance.report"),
     ("conformance.harness",),
@@ -120,6 +120,16 @@ def test_oracle_imports_no_conformance_and_no_gl(graph):
     assert "OpenGL" not in reached
 
 
+def test_the_float64_reference_knows_no_deviation_model(graph):
+    # the oracle exposes variation points (oracle.shading_variant, oracle.glstate.variant); the models of the
+    # implementations that fill them in are in conformance.deviations, which no oracle module may reach
+    oracle = {name for name in graph if name.split(".")[0] == "oracle"}
+    reached = closure(graph, oracle) | oracle
+    assert "oracle.shading_variant" in graph["conformance.deviations.variants"]  # the check reads real edges
+    assert not {m for m in reached if m == "conformance.deviations" or m.startswith("conformance.deviations.")}
+    assert not {m for m in graph if m.split(".")[0] == "oracle" and "deviation" in m}
+
+
 def test_vocabulary_depends_on_nothing_of_litmus(graph):
     assert not internal(graph, "conformance.vocabulary")
 
@@ -128,7 +138,8 @@ def test_report_imports_no_gl_no_judge_maths_and_no_plugin(graph):
     report = {name for name in graph if name.startswith("conformance.report")}
     reached = closure(graph, report)
     forbidden = {"OpenGL", "conformance.verdict.scene", "conformance.plugin", "conformance.harness", "oracle.lighting",
-                 "oracle.bounds", "oracle.tracked", "conformance.backends"}
+                 "oracle.bounds", "oracle.tracked", "conformance.backends", "conformance.deviations.variants"}
+    assert "conformance.deviations.expectations" in reached  # it reads the expectations, and through them the models
     assert not reached & forbidden, f"the report reaches {sorted(reached & forbidden)}"
 
 

@@ -13,14 +13,15 @@ import pytest
 
 from conformance.backends import open_backend, run_probe
 from conformance.backends.software.faulty import STREAM_FAULTS
-from conformance.expectations import load_expectations
+from conformance.deviations.expectations import load_expectations
+from conformance.deviations.stream_models import STREAM_DEVIATIONS
+from conformance.verdict.known import recognise_stream
 from conformance.verdict.scene import Status, judge_vertices, oracle_shading
 from conformance.verdict.stream import judge_stream
 from conformance.vocabulary import FEATURES, STREAM_PROBE
 from oracle.calls import stream_from_json
 from oracle.glstate import execute
 from oracle.scene_json import scene_from_json
-from oracle.stream_deviations import STREAM_DEVIATIONS
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -54,7 +55,7 @@ def test_oracle_backend_passes_every_feature(tmp_path: Path) -> None:
 def test_oracle_backend_with_mesa_expectations_shows_every_deviation_fixed(tmp_path: Path) -> None:
     # the exact oracle has none of Mesa's deviations: each replay matches GL 2.1, nothing is known
     code, results, log = litmus_run(tmp_path, "--backend", "oracle", "--features", "vertex_w,two_sided",
-                                    "--expectations", "conformance/expectations/osmesa-llvmpipe.json")
+                                    "--expectations", "conformance/deviations/expectations/osmesa-llvmpipe.json")
     assert code == 1, log[-3000:]
     assert results["summary"]["fixed"] == ["back-face-zero-shininess-lit-pow", "front-face-zero-shininess-two-sided",
                                            "vertex-w-not-divided"]
@@ -82,7 +83,8 @@ def test_deliberate_defect_is_caught_by_its_feature(tmp_path: Path, defect: str,
 
 
 def test_llvmpipe_passes_the_features_it_implements_right(tmp_path: Path) -> None:
-    # two_sided, color_material, specular_* and vertex_w hold Mesa's known deviations (conformance/expectations)
+    # two_sided, color_material, specular_* and vertex_w hold Mesa's known deviations
+    # (conformance/deviations/expectations)
     features = "diffuse,spot_cutoff,light_transform,rescale_normal,state_queries,gl_errors,shading_interpolation"
     code, results, log = litmus_run(tmp_path, "--backend", "osmesa-llvmpipe", "--features", features)
     assert code == 0, log[-3000:]
@@ -101,7 +103,7 @@ def _stream_deviation_still_reported(deviation: dict) -> None:
     exact = judge_stream(stream, execution, result)
     assert exact.status == Status.FAIL, exact.as_dict()
     model = STREAM_DEVIATIONS[deviation["model"][0]]
-    known = judge_stream(stream, execution, result, error_models={deviation["name"]: model})
+    known = recognise_stream(stream, execution, result, {deviation["name"]: model})
     assert known.status == Status.KNOWN and known.known == (deviation["name"],), known.as_dict()
     assert deviation["feature"] in FEATURES and deviation["cause"]
 
@@ -110,7 +112,7 @@ def _stream_deviation_still_reported(deviation: dict) -> None:
 def test_order_bugs_are_caught_by_the_stateful_suite_not_by_the_scene_suite(tmp_path: Path, backend: str) -> None:
     """A backend whose scene probes are exact but whose call-stream executor mishandles call order."""
     spec = STREAM_FAULTS[backend]
-    mesa = ("--expectations", "conformance/expectations/osmesa-llvmpipe.json")
+    mesa = ("--expectations", "conformance/deviations/expectations/osmesa-llvmpipe.json")
     code, results, log = litmus_run(tmp_path / "scenes", "--backend", spec, "--features",
                                     "color_material,two_sided,emission", *mesa)
     assert code == 0, log[-3000:]

@@ -1,9 +1,11 @@
-"""The oracle's models of known deviations (oracle/deviations.py) against the real Mesa, and against GL.
+"""The models of known deviations of the lighting equation (conformance/deviations/) against the real Mesa, and
+against GL.
 
 Each model must reproduce what osmesa-llvmpipe (Mesa 22.3.6) computes: on the minimal scene litmus records for
-the deviation (conformance/expectations/osmesa-llvmpipe.json), and on further seeded scenes drawn so that its
-cause applies, the judge passes Mesa's output against ``shade(scene, error_model=GL_SPEC, deviations=(name,))``
-(PASS, or AMBIGUOUS where a vertex sits on a flagged edge) and fails it against GL's ``shade(scene)``. Where
+the deviation (conformance/deviations/expectations/osmesa-llvmpipe.json), and on further seeded scenes drawn so
+that its cause applies, the judge passes Mesa's output against
+``shade(scene, error_model=GL_SPEC, variant=shading_variant((name,)))`` (PASS, or AMBIGUOUS where a vertex sits
+on a flagged edge) and fails it against GL's ``shade(scene)``. Where
 the cause does not apply, the model is GL's oracle bit for bit. The backend must run here (CI installs
 libosmesa6, see test_backends.py): a test that cannot open it fails.
 """
@@ -21,10 +23,12 @@ from hypothesis import HealthCheck, given, settings
 
 from conformance import strategies as S
 from conformance.backends import open_backend, run_probe
+from conformance.deviations.color_material import held_material
+from conformance.deviations.scene_models import DEVIATION_FLAGS, DEVIATIONS, check_deviations
+from conformance.deviations.variants import shading_variant
 from conformance.verdict.scene import judge_vertices
 from conformance.vocabulary import Status
 from oracle.bounds import GL_SPEC
-from oracle.deviations import DEVIATION_FLAGS, DEVIATIONS, check_deviations
 from oracle.float32 import float32_scene
 from oracle.lighting import shade
 from oracle.matrices import matrix
@@ -51,8 +55,8 @@ MODEL_OF = {
     "back-face-zero-shininess-lit-pow": "zero_shininess_lit_pow_back",
     "front-face-zero-shininess-two-sided": "zero_shininess_lit_pow_front",
 }
-RECORDED = {d["name"]: d for d in json.loads((Path(__file__).resolve().parents[1] / "conformance" / "expectations" /
-                                             f"{BACKEND}.json").read_text())["deviations"]}
+RECORDED = {d["name"]: d for d in json.loads((Path(__file__).resolve().parents[1] / "conformance" / "deviations" /
+                                             "expectations" / f"{BACKEND}.json").read_text())["deviations"]}
 MATCHES = (Status.PASS, Status.AMBIGUOUS)
 EYE = (1.0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, -5, 1)  # the scene 5 units in front of the eye
 UP, RIGHT = np.array([0.0, 0.5]), np.array([0.5, 0.0])  # a triangle (p, p + UP, p + RIGHT) is clockwise
@@ -71,7 +75,8 @@ def _judge(gl, probe: str, scenes: Sequence[Scene], deviations: Sequence[str]) -
     out = []
     for scene, r in zip(scenes, run_probe(gl, probe, scenes), strict=True):
         assert r.status == "ok", (r.status, r.detail)
-        out.append((r, judge_vertices(scene, r, shade(scene, error_model=GL_SPEC, deviations=deviations)),
+        model = shade(scene, error_model=GL_SPEC, variant=shading_variant(deviations))
+        out.append((r, judge_vertices(scene, r, model),
                     judge_vertices(scene, r, shade(scene, error_model=GL_SPEC))))
     return out
 
@@ -102,11 +107,11 @@ def test_registry_names_the_models() -> None:
 def test_unknown_deviation_names_are_refused() -> None:
     scene = Scene(lights=(Light(),), primitive="points", vertices=Vertices([[0, 0, 0, 1]]))
     with pytest.raises(ValueError, match=r"'no_such_bug'.*attenuated_zero_shininess_lit"):
-        shade(scene, deviations=("eye_w_undivided", "no_such_bug"))
+        shade(scene, variant=shading_variant(("eye_w_undivided", "no_such_bug")))
     with pytest.raises(ValueError, match="collection of names"):
-        shade(scene, deviations="eye_w_undivided")
+        shade(scene, variant=shading_variant("eye_w_undivided"))
     with pytest.raises(ValueError, match="no_such_bug"):
-        effective_material(scene, "front", deviations=("no_such_bug",))
+        shading_variant(("no_such_bug",))
     assert check_deviations(["eye_w_undivided", "eye_w_undivided"]) == {"eye_w_undivided"}
 
 
@@ -115,8 +120,8 @@ def test_phong_form_refuses_the_half_vector_models_only() -> None:
                   material=Materials(Material(specular=(1, 1, 1, 1), shininess=5)),
                   vertices=Vertices([[0.5, 0, 0, 0.5]]), modelview=EYE, primitive="points")
     with pytest.raises(ValueError, match="half vector"):
-        shade(scene, specular="phong", deviations=("zero_shininess_lit_pow_front",))
-    phong = shade(scene, specular="phong", deviations=("eye_w_undivided",))
+        shade(scene, specular="phong", variant=shading_variant(("zero_shininess_lit_pow_front",)))
+    phong = shade(scene, specular="phong", variant=shading_variant(("eye_w_undivided",)))
     assert not np.array_equal(phong.front.primary_unclamped, shade(scene, specular="phong").front.primary_unclamped)
 
 
@@ -137,14 +142,15 @@ def test_model_reproduces_the_recorded_deviation_on_mesa(mesa, name: str) -> Non
     others = [m for m in DEVIATIONS if m != model]
     probe = deviation["probes"][0]
     ((r, _, _),) = _judge(mesa, probe, [scene], ())
-    assert judge_vertices(scene, r, shade(scene, error_model=GL_SPEC, deviations=others)).status == Status.FAIL
+    assert judge_vertices(scene, r, shade(scene, error_model=GL_SPEC, variant=shading_variant(others))).status == \
+        Status.FAIL
 
 
 def test_recorded_values_follow_from_the_models() -> None:
     """The expectation file's numbers, computed: 0.041667 * 0.894^0.894 and the rest."""
     got = {}
     for name, model in MODEL_OF.items():
-        s = shade(scene_from_json(RECORDED[name]["scene"]), deviations=(model,))
+        s = shade(scene_from_json(RECORDED[name]["scene"]), variant=shading_variant((model,)))
         got[name] = s.back.primary[0, :3] if name == "back-face-zero-shininess-lit-pow" else s.front.primary[0, :3]
     np.testing.assert_allclose(got["shininess-0-attenuated-specular"], [0.037709, 0, 0], atol=1e-6)
     np.testing.assert_allclose(got["vertex-w-not-divided"], [0.04] * 3, atol=1e-6)
@@ -243,7 +249,7 @@ def test_attenuated_zero_shininess_overflow_matches_mesa(mesa) -> None:
     np.testing.assert_allclose(red_lit[:2, :3], [[1, 0, 0]] * 2)  # finite: the red channel saturates, no more
     np.testing.assert_allclose(results[1][0].colors[:2, :3], 0.0)  # black specular, finite d^d: black
     assert all(gl.status == Status.FAIL for _, _, gl in results)
-    s = shade(scenes[1], error_model=GL_SPEC, deviations=("attenuated_zero_shininess_lit",))
+    s = shade(scenes[1], error_model=GL_SPEC, variant=shading_variant(("attenuated_zero_shininess_lit",)))
     assert np.all(np.isinf(s.front.primary_unclamped[2:, :3])) and not s.flags["lit_overflow"].any()
 
 
@@ -282,7 +288,7 @@ def test_attenuated_zero_shininess_near_the_overflow_is_ambiguous() -> None:
     scene = Scene(lights=(light,), material=Materials(Material(ambient=(0, 0, 0, 1), diffuse=(0, 0, 0, 1))),
                   light_model=LightModel(ambient=(0, 0, 0, 1)), primitive="points",
                   vertices=Vertices([[0, 0, 0, 1]] * 3, [[0, 0, d * 0.999], [0, 0, d], [0, 0, d * 1.001]]))
-    s = shade(scene, error_model=GL_SPEC, deviations=("attenuated_zero_shininess_lit",))
+    s = shade(scene, error_model=GL_SPEC, variant=shading_variant(("attenuated_zero_shininess_lit",)))
     assert s.flags["lit_overflow"].tolist() == [False, True, False]
     assert s.front.primary[0, :3].tolist() == [0.0] * 3 and s.front.primary[2, :3].tolist() == [1.0] * 3
     assert s.front.primary_lo[1, :3].tolist() == [0.0] * 3 and s.front.primary_hi[1, :3].tolist() == [1.0] * 3
@@ -300,7 +306,7 @@ def test_attenuated_zero_shininess_bounds_hold_and_its_gate_is_gl_s() -> None:
     scene = scene_from_json(RECORDED["shininess-0-attenuated-specular"]["scene"])
     normals = np.array([[0, 0, 1], [0, 0.3, 0.2], [0.1, 2.0, 1.5], [0, 0.02, 0.01], [0, 2, -1]], dtype=np.float32)
     scene = scene.with_vertices([[0, 0, 0, 1]] * 5, normals.astype(np.float64))
-    model = shade(scene, error_model=FLOAT64, deviations=("attenuated_zero_shininess_lit",))
+    model = shade(scene, error_model=FLOAT64, variant=shading_variant(("attenuated_zero_shininess_lit",)))
     mpmath.mp.dps = 50
     to_light = [mpmath.mpf(0), mpmath.mpf(1), mpmath.mpf(2)]  # light (0, 1, -3) - vertex (0, 0, -5) in eye space
     distance = mpmath.sqrt(sum(c * c for c in to_light))
@@ -310,13 +316,13 @@ def test_attenuated_zero_shininess_bounds_hold_and_its_gate_is_gl_s() -> None:
         exact = float(mpmath.mpf(float(np.float32(0.25))) * att * d**d) if d > 0 else 0.0
         assert abs(model.front.primary_unclamped[k, 0] - exact) <= model.front.primary_error[k, 0], k
     assert np.all(model.front.primary_error[:4, 0] > 0)
-    tracked = shade(scene, error_model=GL_SPEC, deviations=("attenuated_zero_shininess_lit",)).front
+    tracked = shade(scene, error_model=GL_SPEC, variant=shading_variant(("attenuated_zero_shininess_lit",))).front
     gl = shade(scene, error_model=GL_SPEC).front  # GL's own, for the factor 1 instead
     relative = tracked.primary_error[:4, 0] / tracked.primary[:4, 0]
     gl_relative = gl.primary_error[:4, 0] / gl.primary[:4, 0]
     assert np.all(relative > gl_relative) and np.all(relative < 10 * gl_relative)
     grazing = scene.with_vertices([[0, 0, 0, 1]], [[0.0, 2.0, -1.0]])  # n.VP = 0
-    s = shade(grazing, error_model=GL_SPEC, deviations=("attenuated_zero_shininess_lit",))
+    s = shade(grazing, error_model=GL_SPEC, variant=shading_variant(("attenuated_zero_shininess_lit",)))
     assert s.flags["specular_gate"].tolist() == [True]
     # the side where the term is on, widened by its own bound (the envelope holds every value either side allows)
     assert s.front.primary_lo[0, 0] == 0.0 and 0.25 / 6 <= s.front.primary_hi[0, 0] <= 0.25 / 6 * (1 + 1e-3)
@@ -392,7 +398,7 @@ def test_color_material_model_matches_mesa(mesa, seed: int) -> None:
     _assert_model_matches(results, "point", 6)
     for scene, (r, _, _) in zip(scenes, results, strict=True):  # glGetMaterialfv returns the model's material
         for face in FACES:
-            held = effective_material(scene, face, deviations=("color_material_switch_alternates",))
+            held = held_material(scene, face)
             for prop in ("emission", "ambient", "diffuse", "specular"):
                 np.testing.assert_array_equal(np.float32(r.state["material"][face][prop]),
                                               np.float32(getattr(held, prop)),
@@ -414,7 +420,7 @@ def test_glmaterial_before_enabling_color_material_wins_without_vertex_colours(m
     np.testing.assert_allclose(white.colors, [[0.94, 0.14, 0.24, 0.5]] * 2, atol=1e-6)
     assert coloured_model.status == coloured_gl.status == Status.PASS
     assert white.state["material"]["front"]["diffuse"] == pytest.approx([0.9, 0.1, 0.2, 0.5])
-    assert effective_material(plain, "front", deviations=("color_material_switch_alternates",)).diffuse == \
+    assert held_material(plain, "front").diffuse == \
         pytest.approx((0.9, 0.1, 0.2, 0.5))
 
 
@@ -424,7 +430,7 @@ def test_color_material_switch_after_a_glmaterial_call_is_right_on_mesa_and_in_t
     scene = replace(base, material=Materials(Material(specular=(0.5, 0.5, 0.5, 1)), Material()))
     ((_, model, gl),) = _judge(mesa, "point", [scene], ("color_material_switch_alternates",))
     assert model.status == Status.PASS and gl.status == Status.PASS
-    assert effective_material(scene, "front", deviations=("color_material_switch_alternates",)).diffuse == \
+    assert held_material(scene, "front").diffuse == \
         (1.0, 0.0, 0.0, 1.0)
 
 
@@ -489,7 +495,7 @@ def test_zero_shininess_lit_pow_flags_n_dot_h_zero() -> None:
     scene = Scene(lights=(light,), light_model=LightModel(two_side=True), primitive="points",
                   material=Materials(Material(specular=(0.5, 0, 0, 1)), Material(shininess=5)),
                   vertices=Vertices([[0, 0, 0, 1]] * 3, [[0.5, 0, -0.5], [0.5, 0, -0.6], [0.5, 0, -0.4]]))
-    s = shade(scene, error_model=GL_SPEC, deviations=("zero_shininess_lit_pow_front",))
+    s = shade(scene, error_model=GL_SPEC, variant=shading_variant(("zero_shininess_lit_pow_front",)))
     assert s.flags["n_dot_h_zero"].tolist() == [True, False, False]
     assert s.front.primary_lo[0, 0] == pytest.approx(0.04) and s.front.primary_hi[0, 0] == pytest.approx(0.54)
     assert s.front.primary[1, 0] == pytest.approx(0.04)  # n.h < 0: pow(0, 0) = 0
@@ -531,7 +537,7 @@ def test_back_light_product_red_only_model_matches_mesa(mesa) -> None:
         assert gl.status == Status.FAIL
         assert all(m.reason for m in model.mismatches)
         red = replace(r, colors=np.add(r.colors, [0.01, 0, 0, 0]))
-        shading = shade(scene, error_model=GL_SPEC, deviations=("back_light_product_red_only",))
+        shading = shade(scene, error_model=GL_SPEC, variant=shading_variant(("back_light_product_red_only",)))
         assert judge_vertices(scene, red, shading).status == Status.FAIL
 
 
@@ -543,7 +549,7 @@ def test_back_light_product_red_only_needs_back_only_tracking_and_vertex_colours
                   base.with_vertices(base.vertices.position, base.vertices.normal)):
         ((_, model, gl),) = _judge(mesa, "feedback", [scene], ("back_light_product_red_only",))
         assert model.status == gl.status == Status.PASS
-        assert not shade(scene, error_model=GL_SPEC, deviations=("back_light_product_red_only",)).flags[
+        assert not shade(scene, error_model=GL_SPEC, variant=shading_variant(("back_light_product_red_only",))).flags[
             "stale_light_product"].any()
 
 
@@ -610,9 +616,9 @@ def test_models_are_gl_where_their_cause_does_not_apply(scene: Scene) -> None:
     exact = shade(scene)
     tracked = shade(scene, error_model=GL_SPEC)
     for names in [[name] for name in quiet] + [quiet]:
-        _assert_identical(exact, shade(scene, deviations=names), f"{names} exact")
-        _assert_identical(tracked, shade(scene, error_model=GL_SPEC, deviations=names), f"{names} GL_SPEC",
-                          "within" if "eye_w_undivided" in names else "equal")
+        _assert_identical(exact, shade(scene, variant=shading_variant(names)), f"{names} exact")
+        _assert_identical(tracked, shade(scene, error_model=GL_SPEC, variant=shading_variant(names)),
+                          f"{names} GL_SPEC", "within" if "eye_w_undivided" in names else "equal")
 
 
 @pytest.mark.parametrize("seed", range(3))
@@ -634,9 +640,10 @@ def test_models_are_gl_where_their_cause_does_not_apply_on_drawn_scenes(seed: in
             both_zero = Materials(replace(s.material.front, shininess=0.0), replace(s.material.back, shininess=0.0))
             cases.append((f"zero_shininess_lit_pow_{face}", replace(s, material=both_zero)))
     for name, scene in cases:
-        _assert_identical(shade(scene), shade(scene, deviations=(name,)), name)
-        _assert_identical(shade(scene, error_model=GL_SPEC), shade(scene, error_model=GL_SPEC, deviations=(name,)),
-                          name, "within" if name == "eye_w_undivided" else "equal")
+        _assert_identical(shade(scene), shade(scene, variant=shading_variant((name,))), name)
+        _assert_identical(shade(scene, error_model=GL_SPEC),
+                          shade(scene, error_model=GL_SPEC, variant=shading_variant((name,))), name,
+                          "within" if name == "eye_w_undivided" else "equal")
 
 
 def test_all_models_together_still_each_explain_their_own_scene(mesa) -> None:
@@ -645,9 +652,9 @@ def test_all_models_together_still_each_explain_their_own_scene(mesa) -> None:
     for name in MODEL_OF:
         scene = scene_from_json(RECORDED[name]["scene"])
         (r,) = run_probe(mesa, RECORDED[name]["probes"][0], [scene])
-        assert judge_vertices(scene, r, shade(scene, error_model=GL_SPEC, deviations=everything)).status == \
-            Status.PASS, name
-        f64 = shade(scene, deviations=everything)
-        f32 = shade(scene, deviations=everything, dtype=np.float32)
+        model = shade(scene, error_model=GL_SPEC, variant=shading_variant(everything))
+        assert judge_vertices(scene, r, model).status == Status.PASS, name
+        f64 = shade(scene, variant=shading_variant(everything))
+        f32 = shade(scene, variant=shading_variant(everything), dtype=np.float32)
         for face in FACES:
             np.testing.assert_allclose(f32.face(face).primary, f64.face(face).primary, atol=1e-5)

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conformance.expectations import load_expectations
+from conformance.deviations.expectations import load_expectations
 from conformance.fixtures.catalogue import catalogue
 from conformance.fixtures.check import check_fixtures, compare_with_fresh, fresh_generation, obtained_path, write_set
 from conformance.fixtures.store import FixtureError, load_fixture, read_index, round_up, sha256

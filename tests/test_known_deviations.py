@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-MESA_EXPECTATIONS = "conformance/expectations/osmesa-llvmpipe.json"
+MESA_EXPECTATIONS = "conformance/deviations/expectations/osmesa-llvmpipe.json"
 
 
 def litmus_run(backend: str, features: str, report: Path, *extra: str) -> tuple[int, dict, str]:

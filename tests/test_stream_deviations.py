@@ -1,4 +1,4 @@
-"""The state-machine models of Mesa 22.3's call-stream deviations (oracle/stream_deviations.py): each rule
+"""The state-machine models of Mesa 22.3's call-stream deviations (conformance/deviations/stream_models.py): each rule
 against what Mesa did on small streams, each model explaining Mesa's own answer on real llvmpipe, and the
 oracle backend, which has none of them, showing every minimal stream as fixed."""
 
@@ -7,13 +7,14 @@ from __future__ import annotations
 import pytest
 
 from conformance.backends import open_backend, run_probe
-from conformance.expectations import load_expectations
+from conformance.deviations.expectations import load_expectations
+from conformance.deviations.stream_models import STREAM_DEVIATIONS
+from conformance.verdict.known import recognise_stream
 from conformance.verdict.scene import Status
 from conformance.verdict.stream import judge_stream
 from conformance.vocabulary import STREAM_PROBE
 from oracle.calls import CallStream, call, stream_from_json
 from oracle.glstate import Machine, execute
-from oracle.stream_deviations import STREAM_DEVIATIONS
 
 STREAM_ENTRIES = [d for d in load_expectations("osmesa-llvmpipe")["deviations"] if "stream" in d]
 DEFER = STREAM_DEVIATIONS["get_error_inside_after_dangling_attribute"]
@@ -100,7 +101,7 @@ def test_padding_model_predicts_mesa_on_listed_draws(osmesa, draw: list, mode: s
     result = run_probe(osmesa, STREAM_PROBE, [s])[0]
     execution = execute(s)
     assert judge_stream(s, execution, result).status == Status.FAIL
-    known = judge_stream(s, execution, result, error_models={"pad": PAD})
+    known = recognise_stream(s, execution, result, {"pad": PAD})
     assert known.status == Status.KNOWN and known.known == ("pad",), known.as_dict()
 
 
@@ -164,7 +165,7 @@ def test_switch_model_predicts_mesa(osmesa, between: tuple, flushed: bool) -> No
     result = run_probe(osmesa, STREAM_PROBE, [s])[0]
     execution = execute(s)
     assert judge_stream(s, execution, result).status == (Status.FAIL if flushed else Status.PASS)
-    modelled = judge_stream(s, execution, result, error_models={"cm": CM})
+    modelled = recognise_stream(s, execution, result, {"cm": CM})
     assert modelled.status == (Status.KNOWN if flushed else Status.PASS), modelled.as_dict()
 
 

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from conformance.commands import main
-from conformance.expectations import NONE
+from conformance.deviations.expectations import NONE
 from conformance.harness import Session
 from conformance.trace import dump, frames
 from conformance.trace.check import TraceRun

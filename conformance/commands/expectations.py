@@ -21,7 +21,7 @@ def add_subcommand(sub: Any) -> None:
 
 
 def starter_command(args: argparse.Namespace) -> int:
-    from conformance.expectations import FORMAT_VERSION, short_test_name
+    from conformance.deviations.expectations import FORMAT_VERSION, short_test_name
     from conformance.report import ReportInputError, load_run
     from conformance.vocabulary import Status
 
@@ -44,7 +44,8 @@ def starter_command(args: argparse.Namespace) -> int:
             "name": f"{key[0]}-{key[1]}-{key[2]}".replace("[", "-").replace("]", "").replace("_", "-"),
             "feature": key[0], "test": key[1], "probe": key[2],
             "summary": "TODO: what the implementation does wrong here. Coarse: this masks every failure of this "
-                       "test and probe; write a model (oracle/deviations.py) to recognise the bug by its value.",
+                       "test and probe; write a model (conformance/deviations/scene_models.py) to recognise the bug by "
+                       "its value.",
             "cases": 0, "first_detail": case.get("detail", "")})
         entry["cases"] += 1
     document = {"version": FORMAT_VERSION, "backend": args.backend or data.backend,

@@ -69,7 +69,7 @@ def add_expectation_arguments(p: argparse.ArgumentParser) -> None:
 
 def expectations_of_args(args: argparse.Namespace) -> tuple[Any, str]:
     """(the Expectations the options choose, "") or (None, the usage error for a file that cannot be used)."""
-    from conformance.expectations import ExpectationsError, choose_expectations
+    from conformance.deviations.expectations import ExpectationsError, choose_expectations
 
     try:
         return choose_expectations(args.backend, args.expectations, args.no_expectations), ""

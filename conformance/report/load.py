@@ -152,7 +152,7 @@ def run_expectations(data: RunData) -> dict[str, Any]:
     if not isinstance(recorded, dict):
         out = {"recorded": False, "source": "", "deviations": [], "allow_fixed": False, "entries": {}, "note": ""}
         if any(c.get("known") or c.get("deviation") for c in data.cases) and data.backend:
-            from conformance.expectations import builtin_source
+            from conformance.deviations.expectations import builtin_source
 
             with contextlib.suppress(Exception):  # plain pytest writes no run.json: the built-in file is likeliest
                 out["entries"] = _entries(builtin_source(data.backend), data.backend)
@@ -181,7 +181,7 @@ def _entries(source: str, backend: str) -> dict[str, dict[str, Any]]:
     """name -> entry as written, from the built-in file (its source is named as builtin_expectations names it)
     or a file; validated where it still parses, else read as plain JSON (a model since renamed in the oracle
     does not hide a deviation's summary)."""
-    from conformance.expectations import (
+    from conformance.deviations.expectations import (
         ExpectationsError,
         builtin_expectations,
         builtin_source,

@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 from hypothesis import example, given
 
-from conformance.expectations import deviation_scene
+from conformance.deviations.expectations import deviation_scene
 from conformance.feature_scenes import VIEW, color_material, color_material_switching
 from oracle.scene import ColorMaterial, Light, Scene, Vertices
 

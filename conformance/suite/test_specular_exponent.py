@@ -7,7 +7,7 @@ from __future__ import annotations
 import pytest
 from hypothesis import example, given
 
-from conformance.expectations import deviation_scene
+from conformance.deviations.expectations import deviation_scene
 from conformance.feature_scenes import VIEW, specular_exponent, specular_exponent_zero
 from oracle.scene import BLACK, Light, Material, Materials, Scene, Vertices
 
@@ -57,6 +57,6 @@ def test_specular_exponent_zero(litmus, scene: Scene) -> None:
 
 
 def test_specular_exponent_regression_found_in_mesa(litmus) -> None:
-    """The minimal scene of a deviation litmus found in Mesa 22.3 (conformance/expectations/), replayed on its own
-    so that a backend failing it still has the rest of the feature explored by the property above."""
+    """The minimal scene of a deviation litmus found in Mesa 22.3 (conformance/deviations/expectations/), replayed on
+    its own so that a backend failing it still has the rest of the feature explored by the property above."""
     litmus.check(deviation_scene('shininess-0-attenuated-specular'))

@@ -7,7 +7,7 @@ from __future__ import annotations
 import pytest
 from hypothesis import example, given
 
-from conformance.expectations import deviation_scene
+from conformance.deviations.expectations import deviation_scene
 from conformance.feature_scenes import VIEW, two_sided, two_sided_zero_shininess
 from oracle.scene import Light, LightModel, Material, Materials, Scene, Vertices
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from hypothesis import example, given
 
-from conformance.expectations import deviation_scene
+from conformance.deviations.expectations import deviation_scene
 from conformance.feature_scenes import VIEW, vertex_w
 from oracle.scene import Light, LightModel, Scene, Vertices
 
@@ -28,6 +28,6 @@ def test_vertex_w(litmus, scene: Scene) -> None:
 
 
 def test_vertex_w_regression_found_in_mesa(litmus) -> None:
-    """The minimal scene of a deviation litmus found in Mesa 22.3 (conformance/expectations/), replayed on its own
-    so that a backend failing it still has the rest of the feature explored by the property above."""
+    """The minimal scene of a deviation litmus found in Mesa 22.3 (conformance/deviations/expectations/), replayed on
+    its own so that a backend failing it still has the rest of the feature explored by the property above."""
     litmus.check(deviation_scene('vertex-w-not-divided'))

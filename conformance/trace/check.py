@@ -29,8 +29,8 @@ from pathlib import Path
 from types import SimpleNamespace
 from typing import Any, TextIO
 
-from conformance.expectations import NONE as NO_EXPECTATIONS
-from conformance.expectations import Expectations
+from conformance.deviations.expectations import NONE as NO_EXPECTATIONS
+from conformance.deviations.expectations import Expectations
 from conformance.harness import Check, Session
 from conformance.trace import dump, frames
 from conformance.trace.draws import (

@@ -27,6 +27,7 @@ from oracle.bounds import GL_SPEC
 from oracle.lighting import shade
 from oracle.scene import Scene
 from oracle.shading import FaceShading, Shading
+from oracle.shading_variant import GL, ShadingVariant
 
 MAX_MISMATCHES_KEPT = 16
 TOLERANCE_RULE = (
@@ -95,10 +96,10 @@ class Judgement:
         return out
 
 
-def oracle_shading(scene: Scene, deviations: tuple[str, ...] = ()) -> Shading:
-    """The oracle's verdict material for a scene: GL's tolerance model, flags and envelopes; with
-    ``deviations`` (oracle.deviations names), what a known deviation's model predicts instead."""
-    return shade(scene, error_model=GL_SPEC, deviations=deviations) if deviations else shade(scene, error_model=GL_SPEC)
+def oracle_shading(scene: Scene, variant: ShadingVariant = GL) -> Shading:
+    """The oracle's verdict material for a scene: GL's tolerance model, flags and envelopes; with a ``variant``
+    (oracle.shading_variant), what a model of a known deviation predicts instead."""
+    return shade(scene, error_model=GL_SPEC, variant=variant)
 
 
 def predicted_colours(shading: Shading, probe: str, face: str, vertex: int) -> list[float]:

@@ -20,7 +20,6 @@ command) and by call index.
 
 from __future__ import annotations
 
-import copy
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from types import SimpleNamespace
@@ -44,7 +43,6 @@ from oracle.calls import CallStream
 from oracle.glstate.machine import Draw, Execution, shade_draw
 from oracle.raster import FrameDraw, clip_coordinates, predict_frame, triangles
 from oracle.shading import Shading
-from oracle.stream_deviations import StreamDeviation
 
 QUERY_REL = 1e-5  # GL 2.1 2.1.1: 1 part in 10^5 per operation; a query is a transform at most
 QUERY_ABS = 1e-6
@@ -53,7 +51,25 @@ STREAM_RULE = ("every draw's vertices as a scene (the vertex rule); every query 
                "every call raises exactly the GL errors the spec requires (inside Begin/End: read after glEnd)")
 
 DrawJudge = Callable[[Draw, Any, Judgement, Shading], Judgement]
-"""A second look at a failing draw (the harness recognises known deviations with it)."""
+"""A second look at a failing draw (conformance.verdict.known recognises known deviations with it)."""
+
+
+@dataclass(frozen=True)
+class ErrorReads:
+    """The errors of a stream as compared: the read point of each call, the errors required at each read point
+    (and why), those the backend read there (``got``) and after litmus's own marker calls (``injected``), and
+    the comparison's entries."""
+
+    read_at: list[int]
+    want: dict[int, list[str]]
+    why: dict[tuple[int, str], str]
+    got: dict[int, set[str]]
+    injected: dict[int, set[str]]
+    entries: list[dict[str, Any]]
+
+
+ErrorsJudge = Callable[[CallStream, ErrorReads], tuple[list[dict[str, Any]], list[str], list[str]] | None]
+"""A second look at failing errors: None, or (the entries, the problems left, the known deviations' names)."""
 
 
 @dataclass
@@ -74,10 +90,9 @@ class StreamJudgement(Judgement):
         return out
 
 
-def draw_shading(draw: Draw, deviations: tuple[str, ...] = ()) -> Shading:
+def draw_shading(draw: Draw) -> Shading:
     """The draw's verdict material: GL's tolerance model over each of its segments."""
-    return shade_draw(draw, error_model=GL_SPEC, deviations=deviations) if deviations else \
-        shade_draw(draw, error_model=GL_SPEC)
+    return shade_draw(draw, error_model=GL_SPEC)
 
 
 def _draw_rows(draw: Draw, result: Any, rows: np.ndarray) -> SimpleNamespace:
@@ -184,7 +199,7 @@ def _judge_queries(execution: Execution, result: Any, out: StreamJudgement) -> N
                                 f"expected {entry['expected']}{reason}")
 
 
-def _compare_errors(stream: CallStream, want: dict[int, list[str]], why: dict[tuple[int, str], str],
+def compare_errors(stream: CallStream, want: dict[int, list[str]], why: dict[tuple[int, str], str],
                     got: dict[int, set[str]]) -> tuple[list[dict[str, Any]], list[str]]:
     """At each read point: the first error required there must be raised, and nothing not required."""
     text = {k: str(c) for k, c in enumerate(stream.calls)}
@@ -204,19 +219,15 @@ def _compare_errors(stream: CallStream, want: dict[int, list[str]], why: dict[tu
 
 
 def _judge_errors(stream: CallStream, execution: Execution, result: Any, out: StreamJudgement,
-                  error_models: dict[str, StreamDeviation]) -> list[str]:
-    """Errors against the spec's; where they differ, against each known error model's (its names if one
-    explains every difference: the errors are then known). An implementation with one error flag records only
-    the first error of a Begin/End (GL 2.1 2.5), so later ones may be missing."""
+                  second_look: ErrorsJudge | None) -> list[str]:
+    """Errors against the spec's; where they differ, a second look (``conformance.verdict.known``'s: the names of
+    the known deviations that explain every difference, the errors then known). An implementation with one error
+    flag records only the first error of a Begin/End (GL 2.1 2.5), so later ones may be missing."""
     read_at = [k for k, _ in error_read_points(stream)]
-
-    def at(call: int) -> int:
-        return read_at[call] if 0 <= call < len(read_at) else call
-
     want: dict[int, list[str]] = {}
     why: dict[tuple[int, str], str] = {}
     for e in execution.errors:
-        k = at(e.call)
+        k = read_point(read_at, e.call)
         if e.error not in want.setdefault(k, []):
             want[k].append(e.error)
         why.setdefault((k, e.error), e.why)
@@ -225,123 +236,30 @@ def _judge_errors(stream: CallStream, execution: Execution, result: Any, out: St
     for e in result.gl_errors or []:
         target = injected if e.get("injected") else got
         target.setdefault(int(e.get("index", -1)), set()).add(str(e.get("error")))
-    entries, problems = _compare_errors(stream, want, why, got)
+    entries, problems = compare_errors(stream, want, why, got)
     marker_problems = [f"call {k}: litmus's own marker call raised {', '.join(sorted(v))}"
                        for k, v in sorted(injected.items())]
     problems += marker_problems
     known: list[str] = []
-    if problems:
-        for name, model in error_models.items():
-            if model.moved_reads is None:
-                continue
-            predicted = {k: list(v) for k, v in want.items()}
-            reasons = dict(why)
-            failed = {e["call"] for e in entries if e["status"] == "fail"} | {at(k) for k in injected}
-            for failing, nxt in model.moved_reads(stream).items():
-                k, n = at(failing), at(nxt)
-                if k not in failed and n not in failed:  # read as the spec has it: nothing to explain here
-                    continue
-                moved = predicted.pop(k, []) or ["GL_INVALID_OPERATION"]
-                predicted[n] = [*moved, *(e for e in predicted.get(n, []) if e not in moved)]
-                for e in moved:
-                    reasons.setdefault((n, e), why.get((k, e), f"known deviation {name}: read at call {k} failed"))
-            # a marker call stands where the model's moved read is: its read is that read
-            seen = {k: set(v) for k, v in got.items()}
-            for k, v in injected.items():
-                seen.setdefault(at(k), set()).update(v)
-            model_entries, model_problems = _compare_errors(stream, predicted, reasons, seen)
-            if not model_problems:
-                for entry, exact in zip(model_entries, _index(entries, model_entries), strict=True):
-                    entry["status"] = "known" if exact == "fail" else entry["status"]
-                entries, problems, known = model_entries, [], [name]
-                break
+    if problems and second_look is not None:
+        again = second_look(stream, ErrorReads(read_at, want, why, got, injected, entries))
+        if again is not None:
+            entries, problems, known = again
     out.errors.extend(entries)
     out.problems.extend(problems)
     return known
 
 
-def _index(exact: list[dict[str, Any]], model: list[dict[str, Any]]) -> list[str]:
-    """The exact comparison's status at each read point of the model's comparison ("pass" where it had none)."""
-    status = {e["call"]: e["status"] for e in exact}
-    return [status.get(e["call"], "pass") for e in model]
+def read_point(read_at: list[int], call: int) -> int:
+    """The read point (a call index) where the errors of ``call`` are read."""
+    return read_at[call] if 0 <= call < len(read_at) else call
 
 
 def judge_stream(stream: CallStream, execution: Execution, result: Any, second_look: DrawJudge | None = None,
-                 error_models: dict[str, StreamDeviation] | None = None,
-                 limits: dict[str, int] | None = None) -> StreamJudgement:
-    """The verdict on one stream's "calls" probe result against the oracle's execution of it; a failure is
-    judged again under each known state-machine deviation (``error_models``), then under all of those that
-    run another stream or other draws together: known if that explains it.
-    ``limits``: the backend's GL_MAX_LIGHTS and stack depths, for the state machine's runs of the models."""
-    exact = _judge_stream(stream, execution, result, second_look, error_models)
-    if exact.status < Status.FAIL or not error_models:
-        return exact
-    runs = {name: m for name, m in error_models.items()
-            if m.rewrite is not None or m.draws is not None or m.materials is not None}
-    tries = [{name: m} for name, m in runs.items()] + ([runs] if len(runs) > 1 else [])
-    for models in tries:
-        again = _judge_stream(stream, _model_execution(stream, list(models.values()), limits or {}), result,
-                              second_look, error_models)
-        if again.status < Status.FAIL:
-            names = "+".join(models)
-            again.status, again.exact_status = Status.KNOWN, exact.status.label
-            again.known = tuple(sorted({*again.known, *models}))
-            again.detail = f"known ({names}): " + again.detail
-            return again
-    return exact
-
-
-def _model_execution(stream: CallStream, models: list[StreamDeviation], limits: dict[str, int]) -> Execution:
-    """The state machine on the stream as the models have the backend run it: each ``rewrite`` in turn, with
-    the draws of the (first) ``draws`` model and the materials of the (first) ``materials`` model."""
-    from oracle.glstate.machine import Machine, execute
-
-    for model in models:
-        if model.rewrite is not None:
-            stream = model.rewrite(stream)
-    redraw = next((m.draws for m in models if m.draws is not None), None)
-    held = next((m.materials(stream, Machine) for m in models if m.materials is not None), None)
-    if redraw is None and held is None:
-        return execute(stream, **limits)
-    return execute(stream, **limits, machine_class=_modelled_machine(redraw, held or {}))
-
-
-def _held_material(state: Any, held: dict[tuple[str, str], tuple[float, ...]]) -> dict:
-    """The state's material with the held values of the properties GL_COLOR_MATERIAL does not track now, where
-    GL's value is defined (one the spec leaves undefined stays so)."""
-    material = copy.deepcopy(state.material)
-    for (face, prop), value in held.items():
-        if (face, prop) not in state.tracked() and np.all(np.isfinite(material[face][prop])):
-            material[face][prop] = value
-    return material
-
-
-def _modelled_machine(redraw: Callable[[str, int, bool], list[int] | None] | None, held: dict[int, dict]) -> type:
-    """A state machine that draws, where ``redraw`` gives rows, those received vertices instead of all of them (a
-    ``draws`` model of ``oracle.stream_deviations``), and lights an array draw with an entry in ``held`` with that
-    material (a ``materials`` model)."""
-    from oracle.glstate.machine import Machine
-
-    class Redrawing(Machine):
-        def _emit(self, ordinal: int, path: tuple[int, ...], primitive: str, positions: np.ndarray,
-                  normals: np.ndarray, colors: np.ndarray, materials: Any, epochs: Any, elements: Any,
-                  extra: Any = (), provenance: Any = None) -> None:
-            n = len(positions)
-            rows = redraw(primitive, n, len(path) > 1) if redraw else None  # path (call, entry, ...): from a list
-            if rows is not None:
-                positions, normals, colors = positions[rows], normals[rows], colors[rows]
-                epochs = None if epochs is None else [epochs[i] for i in rows]
-                elements = tuple(elements[i] for i in rows) if elements and len(elements) == n else elements
-            if materials is None and ordinal in held:
-                materials, epochs = [_held_material(self.state, held[ordinal])], [0] * len(positions)
-            super()._emit(ordinal, path, primitive, positions, normals, colors, materials, epochs, elements, extra,
-                          provenance)
-
-    return Redrawing
-
-
-def _judge_stream(stream: CallStream, execution: Execution, result: Any, second_look: DrawJudge | None,
-                  error_models: dict[str, StreamDeviation] | None) -> StreamJudgement:
+                 second_look_errors: ErrorsJudge | None = None) -> StreamJudgement:
+    """The verdict on one stream's "calls" probe result against the oracle's execution of it, with a second look
+    at each failing draw and at failing errors where given (``conformance.verdict.known.recognise_stream`` judges
+    a failing stream again under the known deviations' models)."""
     if result.status != "ok":
         return StreamJudgement(verdict_of_probe_status(result.status), STREAM_PROBE, rule=STREAM_RULE,
                                detail=result.detail or "")
@@ -354,7 +272,7 @@ def _judge_stream(stream: CallStream, execution: Execution, result: Any, second_
     else:
         judged = _judge_draws(execution, result, second_look, out)
     _judge_queries(execution, result, out)
-    known_errors = _judge_errors(stream, execution, result, out, error_models or {})
+    known_errors = _judge_errors(stream, execution, result, out, second_look_errors)
     if getattr(result, "image", None) is not None:
         out.pixels = judge_stream_pixels(execution, np.asarray(result.image, dtype=np.float64))
         if out.pixels.status >= Status.FAIL:

@@ -10,7 +10,8 @@ and returns every draw with the state it was lit under, every query's value and 
 - enable.py: glEnable / glDisable and the modes beside them; depth.py: the depth buffer's state;
 - draw.py and varray.py: glBegin / glEnd, the client arrays and the draws that read them;
 - get.py and errors.py: the queries and GL's error flags; unmodelled.py: what litmus does not model;
-- draw_scene.py: a draw's state as the Scene it is lit under, and its shading.
+- draw_scene.py: a draw's state as the Scene it is lit under, and its shading;
+- variant.py: what a model of an implementation has the machine draw instead of GL 2.1's draws.
 """
 
 from oracle.glstate.machine import (
@@ -25,6 +26,7 @@ from oracle.glstate.machine import (
     execute,
     shade_draw,
 )
+from oracle.glstate.variant import DrawVariant
 
-__all__ = ["MAX_EXECUTED_CALLS", "MAX_LIST_NESTING", "MAX_STREAM_CALLS", "Draw", "Execution", "Machine",
-           "StreamLimitError", "check_limits", "execute", "shade_draw"]
+__all__ = ["MAX_EXECUTED_CALLS", "MAX_LIST_NESTING", "MAX_STREAM_CALLS", "Draw", "DrawVariant", "Execution",
+           "Machine", "StreamLimitError", "check_limits", "execute", "shade_draw"]

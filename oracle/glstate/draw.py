@@ -23,6 +23,7 @@ from oracle.glstate.draw_scene import build_scene, judged_count
 from oracle.glstate.params import to_float32
 from oracle.glstate.types import Draw, Segment
 from oracle.glstate.unmodelled import OTHER_CLIENT_ARRAYS, PIXEL_CAPS, VERTEX_CLIENT_ARRAYS
+from oracle.glstate.variant import GL, DrawVariant, held_material
 from oracle.glstate.varray import (
     ARRAY_ENUMS,
     INDEX_TYPES,
@@ -47,6 +48,8 @@ def _join(reasons: Sequence[str]) -> str:
 class DrawingCalls(DepthCalls):
     """glBegin, glEnd, glVertex*, the client-array commands, glDrawArrays, glDrawElements."""
 
+    variant: DrawVariant = GL  # what the machine draws instead of GL 2.1's (oracle.glstate.variant)
+
     # -- what a draw cannot be judged for ------------------------------------------------------------------
 
     def _not_judged(self, primitive: str) -> tuple[list[str], list[str]]:
@@ -66,9 +69,17 @@ class DrawingCalls(DepthCalls):
               colors: np.ndarray, materials: Sequence[dict] | None, epochs: Sequence[int] | None,
               elements: tuple[int, ...] | None, extra: Sequence[str] = (), provenance: dict | None = None) -> None:
         """Build the Draw of these vertices under the current state (``materials[epochs[i]]``: the material
-        vertex i was specified under, for glBegin/glEnd) and record it."""
+        vertex i was specified under, for glBegin/glEnd) and record it, as ``variant`` has it drawn."""
         st = self.state
         n = len(positions)
+        rows = self.variant.draws(primitive, n, len(path) > 1) if self.variant.draws else None  # path: from a list
+        if rows is not None:
+            positions, normals, colors = positions[rows], normals[rows], colors[rows]
+            epochs = None if epochs is None else [epochs[i] for i in rows]
+            elements = tuple(elements[i] for i in rows) if elements and len(elements) == n else elements
+            n = len(positions)
+        if materials is None and ordinal in self.variant.materials:
+            materials, epochs = [held_material(st, self.variant.materials[ordinal])], [0] * n
         first = materials[epochs[0]] if materials and epochs else None
         scene, vertex, pixel = build_scene(st, primitive, positions, normals, colors, first)
         judged = judged_count(primitive, n)

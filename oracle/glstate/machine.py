@@ -43,6 +43,8 @@ from oracle.glstate.state import GLState, ListCompile
 from oracle.glstate.transform import TransformCalls
 from oracle.glstate.types import Draw, Execution, GLError, Query, Segment
 from oracle.glstate.unmodelled import TEXTURE_UNIT_CALLS, classify, compiled
+from oracle.glstate.variant import GL as GL_DRAWS
+from oracle.glstate.variant import DrawVariant
 from oracle.glstate.varray import ClientArrays
 
 __all__ = ["Draw", "Execution", "GLError", "GLState", "Query", "Segment", "StreamLimitError", "execute",
@@ -292,12 +294,12 @@ class Machine(TransformCalls, LightingCalls, EnableCalls, DrawingCalls, QueryCal
 
 def execute(stream: CallStream, *, max_lights: int = 8, max_modelview_depth: int = 32, max_projection_depth: int = 2,
             viewport: tuple[int, int, int, int] = (0, 0, 64, 64), max_texture_depth: int = 2,
-            machine_class: type[Machine] = Machine) -> Execution:
+            machine_class: type[Machine] = Machine, variant: DrawVariant = GL_DRAWS) -> Execution:
     """Run ``stream`` from GL's initial state (``viewport``: the drawable's, which GL starts with; the limits:
     the implementation's, the spec's minimums by default). ``machine_class``: a Machine subclass that runs it
-    instead (a known deviation's model of what an implementation draws). Raises ValueError if a modelled call's
-    arguments do not parse (``oracle.calls.stream_problems``), StreamLimitError (a ValueError) if the stream is
-    beyond the limits (check_limits)."""
+    instead; ``variant``: what it draws instead of GL 2.1's (oracle.glstate.variant). Raises ValueError if a
+    modelled call's arguments do not parse (``oracle.calls.stream_problems``), StreamLimitError (a ValueError) if
+    the stream is beyond the limits (check_limits)."""
     problems = stream_problems(stream)
     if problems:
         raise ValueError(f"call stream {stream.name or '(unnamed)'}: {problems[0]}")
@@ -305,6 +307,7 @@ def execute(stream: CallStream, *, max_lights: int = 8, max_modelview_depth: int
     depths = {"modelview": max_modelview_depth, "projection": max_projection_depth, "texture": max_texture_depth}
     state = GLState(max_lights=max_lights, max_depths=depths, viewport=tuple(int(v) for v in viewport))
     machine = machine_class(state)
+    machine.variant = variant
     machine.run(stream)
     draws: Sequence[Draw] = sorted(machine.draws, key=lambda d: d.ordinal)
     return Execution(list(draws), machine.queries, machine.errors, machine.unmodelled, state)

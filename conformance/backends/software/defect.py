@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from conformance.backends.software.oracle import OracleBackend, emulate_errors, oracle_state
+from conformance.deviations.variants import shading_variant
 from oracle.lighting import shade
 from oracle.scene import MAX_LIGHTS, Scene
 from oracle.shading import FaceShading, Shading, Terms
@@ -50,7 +51,7 @@ class DefectBackend(OracleBackend):
 
     ``defect``: one line saying what it does wrong (shown as the renderer in reports). ``specular``: the
     specular form the oracle computes ("blinn", GL's; "phong", the lecture's R.V). ``deviations``: names of
-    oracle.deviations.DEVIATIONS to compute (the known deviations of real implementations).
+    conformance.deviations.scene_models.DEVIATIONS to compute (the known deviations of real implementations).
     """
 
     defect: str = ""
@@ -86,7 +87,7 @@ class DefectBackend(OracleBackend):
     def shade(self, scene: Scene) -> Shading:
         """The defect's colours for the scene GL ends up with."""
         lit = self.transform_scene(scene)
-        return self.transform_output(lit, shade(lit, specular=self.specular, deviations=self.deviations))
+        return self.transform_output(lit, shade(lit, specular=self.specular, variant=shading_variant(self.deviations)))
 
     def _prepare(self, scene: Scene, calls: Sequence[Any]) -> tuple[Scene, list[dict], dict, Shading]:
         """The oracle backend's hook for every scene probe: GL's errors and state, the defect's colours."""

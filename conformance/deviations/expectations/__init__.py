@@ -1,11 +1,12 @@
 """What a backend is expected to get wrong: its known deviations from GL 2.1, one JSON file per backend.
 
-A deviation with a ``model`` names the oracle's deviation variants (``oracle.deviations``) that compute what
-the implementation computes instead: a failing case whose observation matches the model's prediction is
-*known* under that deviation's name, and any other wrong value, even in the same scene, is a new failure.
-A deviation without a model but with ``test`` (and optionally ``probe``) is *coarse*: it masks every failure
-of that (feature, test, probe), and the report says so. Each deviation's minimal ``scene`` is replayed in
-every run, so one the implementation no longer has is reported as fixed. Format: docs/expectations.md.
+A deviation with a ``model`` names the models (``conformance.deviations.scene_models``, or one of
+``conformance.deviations.stream_models``) that compute what the implementation computes instead: a failing
+case whose observation matches the model's prediction is *known* under that deviation's name, and any other
+wrong value, even in the same scene, is a new failure. A deviation without a model but with ``test`` (and
+optionally ``probe``) is *coarse*: it masks every failure of that (feature, test, probe), and the report says
+so. Each deviation's minimal ``scene`` is replayed in every run, so one the implementation no longer has is
+reported as fixed. Format: docs/expectations.md.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ from importlib.resources import files
 from pathlib import Path
 from typing import Any
 
+from conformance.deviations.scene_models import DEVIATIONS
+from conformance.deviations.stream_models import STREAM_DEVIATIONS, StreamDeviation
 from conformance.vocabulary import FEATURES, PROBES, STREAM_PROBE
 from oracle.calls import CallStream, StreamFormatError, stream_from_json
 from oracle.scene import Scene, SceneError
@@ -37,7 +40,7 @@ class Deviation:
     feature: str
     summary: str = ""
     cause: str = ""
-    model: tuple[str, ...] = ()  # oracle.deviations names; empty for a coarse expectation
+    model: tuple[str, ...] = ()  # scene_models / stream_models names; empty for a coarse expectation
     scene: Scene | None = None  # the minimal scene, replayed every run
     probes: tuple[str, ...] = PROBES[:2]  # the probes that can see it (points always take the front colour)
     test: str = ""  # coarse: the test name (without its module path) whose failures it masks
@@ -65,16 +68,12 @@ class Expectations:
 
     @property
     def models(self) -> tuple[Deviation, ...]:
-        """The deviations with a model of the lighting equation (oracle.deviations)."""
-        from oracle.deviations import DEVIATIONS
-
+        """The deviations with a model of the lighting equation (conformance.deviations.scene_models)."""
         return tuple(d for d in self.deviations if d.model and all(m in DEVIATIONS for m in d.model))
 
     @property
-    def error_models(self) -> dict[str, Any]:
-        """Deviation name -> its model of the state machine's errors (oracle.stream_deviations)."""
-        from oracle.stream_deviations import STREAM_DEVIATIONS
-
+    def error_models(self) -> dict[str, StreamDeviation]:
+        """Deviation name -> its model of the state machine (conformance.deviations.stream_models)."""
         return {d.name: STREAM_DEVIATIONS[d.model[0]] for d in self.deviations
                 if len(d.model) == 1 and d.model[0] in STREAM_DEVIATIONS}
 
@@ -102,9 +101,6 @@ def _problem(where: str, field: str, message: str) -> ExpectationsError:
 
 
 def _deviation(entry: Any, where: str, k: int) -> Deviation:
-    from oracle.deviations import DEVIATIONS
-    from oracle.stream_deviations import STREAM_DEVIATIONS
-
     field = f"deviations[{k}]"
     if not isinstance(entry, dict):
         raise _problem(where, field, "must be an object with name, feature and a model or a test")
@@ -117,12 +113,12 @@ def _deviation(entry: Any, where: str, k: int) -> Deviation:
     model = entry.get("model", [])
     stream_model = isinstance(model, list) and len(model) == 1 and model[0] in STREAM_DEVIATIONS
     if not isinstance(model, list) or (not stream_model and any(m not in DEVIATIONS for m in model)):
-        raise _problem(where, f"{field}.model", f"{model!r}: must be a list of oracle deviations from "
+        raise _problem(where, f"{field}.model", f"{model!r}: must be a list of lighting-equation models from "
                        f"{', '.join(DEVIATIONS)}, or one state-machine deviation from {', '.join(STREAM_DEVIATIONS)}")
     test = entry.get("test", "")
     probe = entry.get("probe", "")
     if not model and not (isinstance(test, str) and test):
-        raise _problem(where, field, "needs a model (a list of oracle deviations) or, for a coarse expectation, "
+        raise _problem(where, field, "needs a model (a list of lighting-equation models) or, for a coarse expectation, "
                        "a test name")
     if not isinstance(test, str):
         raise _problem(where, f"{field}.test", "must be a test name such as 'test_diffuse'")
@@ -191,7 +187,7 @@ def builtin_expectations(backend: str) -> Expectations:
 
 def builtin_source(backend: str) -> str:
     """How a run names the built-in expectations file of a backend (its ``source``)."""
-    return f"conformance/expectations/{backend}.json"
+    return f"conformance/deviations/expectations/{backend}.json"
 
 
 def choose_expectations(backend: str, path: str | None = None, none: bool = False) -> Expectations:
@@ -205,7 +201,7 @@ def choose_expectations(backend: str, path: str | None = None, none: bool = Fals
 
 def load_expectations(backend: str) -> dict[str, Any]:
     """The built-in expectation file's content as written (the report and the fixtures read it)."""
-    path = files("conformance.expectations") / f"{backend}.json"
+    path = files("conformance.deviations.expectations") / f"{backend}.json"
     if not path.is_file():
         return {"backend": backend, "deviations": []}
     return json.loads(path.read_text(encoding="utf-8"))

@@ -1,7 +1,7 @@
 """Known deviations of implementations in call streams: what a GL does instead of GL 2.1, call by call.
 
-``oracle.deviations`` models deviations of the lighting equation (what a draw's colours are instead);
-these model deviations of the state machine around it, in one of four forms:
+``conformance.deviations.scene_models`` models deviations of the lighting equation (what a draw's colours are
+instead); these model deviations of the state machine around it, in one of four forms:
 
 - ``moved_reads``: where a backend with the deviation reads errors instead, among the points where the
   calls probe reads them (after every call; after glEnd inside a Begin/End, docs/call-streams.md): a read
@@ -13,11 +13,13 @@ these model deviations of the state machine around it, in one of four forms:
   that depends on it;
 - ``draws``: the vertices the backend draws instead, where it draws others than GL 2.1 says: for a draw of
   ``n`` vertices of a primitive, executed from a display list or not, the received vertices (by index, a
-  vertex repeated where the backend repeats it) it draws, or None where it draws them as the spec says. The
-  stream judge runs the state machine with draws so made (``conformance.verdict.stream``);
+  vertex repeated where the backend repeats it) it draws, or None where it draws them as the spec says
+  (``oracle.glstate.variant.DrawVariant.draws``);
 - ``materials``: the material the backend holds at each draw where it holds another than GL 2.1's: draw
-  ordinal -> (face, property) -> colour. The stream judge lights those draws with these values for the
-  properties GL_COLOR_MATERIAL does not track then (the tracked ones follow the vertex colours).
+  ordinal -> (face, property) -> colour (``oracle.glstate.variant.DrawVariant.materials``: the properties
+  GL_COLOR_MATERIAL does not track then take these values, the tracked ones follow the vertex colours).
+
+``conformance.verdict.known`` judges a failing stream again under them.
 """
 
 from __future__ import annotations
@@ -26,8 +28,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from conformance.deviations.color_material import MAX_SHININESS, Color, Key, MesaMaterialState
 from oracle.calls import SIGNATURES, Call, CallStream, enum_value
-from oracle.deviations import Color, Key, MesaMaterialState
 from oracle.glstate.state import GLState, initial_material
 from oracle.glstate.unmodelled import compiled
 from oracle.scene import PRIMITIVES
@@ -61,7 +63,7 @@ _FACES = {0x0404: ("front",), 0x0405: ("back",), 0x0408: ("front", "back")}  # G
 # GL_AMBIENT, GL_DIFFUSE, GL_SPECULAR, GL_EMISSION, GL_SHININESS; GL_AMBIENT_AND_DIFFUSE sets the first two
 _MATERIAL_PNAMES = {0x1200: (0x1200,), 0x1201: (0x1201,), 0x1202: (0x1202,), 0x1600: (0x1600,), 0x1601: (0x1601,),
                     0x1602: (0x1200, 0x1201)}
-SHININESS, MAX_SHININESS = 0x1601, 128.0
+SHININESS = 0x1601
 
 
 def _material_attributes(c: Call) -> tuple[tuple[str, int], ...]:
@@ -201,7 +203,7 @@ def _material_values(machine: Any, c: Call) -> dict[Key, Color]:
 
 def _mesa_color_material_draws(stream: CallStream, machine_class: Any) -> dict[int, dict[Key, Color]]:
     """Mesa 22.3: the material each array draw is lit with, where the stream's colour-material calls run through
-    Mesa's buffering of glColor / glMaterial and its flush points (oracle.deviations' MesaMaterialState, the
+    Mesa's buffering of glColor / glMaterial and its flush points (conformance.deviations.color_material, the
     colour-material switch of deviation color_material_switch_alternates: a glColorMaterial that changes the
     tracked face or property with no stored-vertices flush pending copies the pending glColor only into the newly
     tracked properties). glColor, glNormal and glMaterial are buffered alike inside glBegin/glEnd and outside;

@@ -1,15 +1,15 @@
-"""Known deviations as executable models: what a GL implementation computes instead of GL 2.1, by name.
+"""Known deviations of the lighting equation, by name: what a GL implementation computes instead of GL 2.1.
 
-``oracle.lighting.shade(scene, deviations=(...))`` and ``oracle.scene.effective_material(scene, face,
-deviations=(...))`` take names from ``DEVIATIONS``. A known bug is then recognised by its predicted wrong value,
-and any other wrong value is new. Every model changes only what its cause changes: where the cause does not
-apply, the result is GL's, computed by the same code (bit for bit without an error model).
+``DEVIATIONS`` names and describes each model; ``conformance.deviations.variants.shading_variant(names)`` turns
+names into the ``oracle.shading_variant.ShadingVariant`` that ``oracle.lighting.shade(scene, variant=...)``
+computes with. A known bug is then recognised by its predicted wrong value, and any other wrong value is new.
+Every model changes only what its cause changes: where the cause does not apply, the result is GL's, computed
+by the same code (bit for bit without an error model).
 
 The models are Mesa 22.3.6's (src/mesa/main/ffvertex_prog.c and light.c, as llvmpipe runs them; the research
-behind them is in conformance/expectations/osmesa-llvmpipe.json). This module holds the data of each model, its
-conditions and the colour-material replay; the lighting code calls them where its GL formula is replaced
-(oracle.lighting, which also holds the models' few tracked terms, oracle.geometry, oracle.scene). It imports
-nothing of the oracle, so that the scene model can use it and stay free of the error-tracking arithmetic.
+behind them is in conformance/deviations/expectations/osmesa-llvmpipe.json). This module holds the names, the
+descriptions and Mesa's conditions for each; it imports nothing of the error-tracking arithmetic, so that the
+expectations loader (and the report through it) can check names against it.
 
 Where a model has a discontinuity GL's equation does not (n.h = 0 switching a factor 0 <-> 1, float32
 overflow), the vertices within their error bound of it are flagged, under the names in ``DEVIATION_FLAGS``,
@@ -18,9 +18,7 @@ and their envelope covers both sides, as GL's own ``spot_edge`` and ``specular_g
 
 from __future__ import annotations
 
-from collections.abc import Collection, Iterable, Mapping
-
-import numpy as np
+from collections.abc import Collection
 
 DEVIATIONS: dict[str, str] = {
     "attenuated_zero_shininess_lit": (
@@ -58,7 +56,7 @@ DEVIATIONS: dict[str, str] = {
         "by the first full flush after glEnable(GL_COLOR_MATERIAL) copied the current colour, so a tracked "
         "property that had a glMaterial call gets that value back (and keeps it unless a glColor copied at "
         "the same flush overwrites it). This changes the material that holds when drawing starts "
-        "(oracle.scene.effective_material: every property, tracked ones included, as glGetMaterialfv returns "
+        "(the held material: every property, tracked ones included, as glGetMaterialfv returns "
         "it). At draw time the tracked properties come from the vertex colours where litmus sends a colour "
         "array (colours not all white, or after stages); without one Mesa reads them from that material."
     ),
@@ -95,9 +93,6 @@ DEVIATION_FLAGS: dict[str, str] = {
 
 COLOR_MATERIAL_SWITCH = "color_material_switch_alternates"
 LIT_EXPONENT_LIMIT = 128.0  # LIT clamps its exponent to [-128, 128]
-MAX_SHININESS = 128.0  # glMaterialf(GL_SHININESS) outside [0, 128] is GL_INVALID_VALUE and sets nothing
-# float32 overflow in the log domain: exp2(x) is inf on llvmpipe from x = 128, exp(y) > FLT_MAX from y = this
-FLOAT32_LOG_MAX = float(np.log(np.finfo(np.float32).max))
 
 
 def check_deviations(names: Collection[str]) -> frozenset[str]:
@@ -141,143 +136,3 @@ def stale_back_product(two_side: bool, tracking: bool, face: str, mode: str, sep
     if not (two_side and tracking and face == "back" and mode != "emission" and colour_array):
         return None
     return "secondary" if mode == "specular" and separate else "primary"
-
-
-# --------------------------------------------------------------------------------------------------------------
-# color_material_switch_alternates
-
-Key = tuple[str, str]  # (face, property): 'front' / 'back', 'emission' / 'ambient' / 'diffuse' / 'specular'
-Color = tuple[float, ...]
-_FACES = {"front": ("front",), "back": ("back",), "front_and_back": ("front", "back")}
-_MODES = {"emission": ("emission",), "ambient": ("ambient",), "diffuse": ("diffuse",), "specular": ("specular",),
-          "ambient_and_diffuse": ("ambient", "diffuse")}
-_DEFAULT_STATE = ("front_and_back", "ambient_and_diffuse")  # glColorMaterial's initial face and mode
-_WHITE = (1.0, 1.0, 1.0, 1.0)  # the initial current colour
-
-
-def _f32(color: Iterable[float]) -> Color:
-    return tuple(float(np.float32(x)) for x in color)
-
-
-def tracked_keys(face: str, mode: str) -> tuple[Key, ...]:
-    """The material properties glColorMaterial(face, mode) tracks (Mesa's _ColorMaterialBitmask)."""
-    return tuple((f, p) for f in _FACES[face] for p in _MODES[mode])
-
-
-class _MesaMaterialState:
-    """The part of Mesa's context a colour-material history touches: the material, the current colour, what
-    the vbo module holds pending (glColor / glMaterial outside glBegin/glEnd are buffered), and two
-    ctx->Driver.NeedFlush bits: S (FLUSH_STORED_VERTICES) and U (FLUSH_UPDATE_CURRENT)."""
-
-    def __init__(self, material: Mapping[Key, Color], pending: Mapping[Key, Color], shininess_calls: Iterable[float]):
-        self.material = {k: _f32(c) for k, c in material.items()}
-        self.pending_material = {k: _f32(c) for k, c in pending.items()}
-        self.pending_color: Color | None = None
-        self.current = _WHITE
-        # S and U going into the stages: a glMaterial call outside glBegin/glEnd is buffered like glColor
-        self.stored = False
-        self.update = bool(pending) or any(0.0 <= s <= MAX_SHININESS for s in shininess_calls)
-        self.state = _DEFAULT_STATE
-        self.enabled = False
-
-    def _copy_to_current(self) -> None:  # vbo_exec_copy_to_current
-        self.material.update(self.pending_material)
-        changed = self.pending_color is not None and self.pending_color != self.current
-        if self.pending_color is not None:
-            self.current = self.pending_color
-        if changed and self.enabled:
-            self._update_color_material()
-
-    def _update_color_material(self) -> None:  # _mesa_update_color_material(ctx, Current color)
-        for key in tracked_keys(*self.state):
-            self.material[key] = self.current
-
-    def _flush_vertices(self) -> None:  # FLUSH_VERTICES: a full flush only while S is set
-        if self.stored:
-            self._copy_to_current()
-            self.pending_material, self.pending_color = {}, None
-            self.stored = self.update = False
-
-    def _flush_current(self) -> None:  # FLUSH_CURRENT: leaves NeedFlush = ~FLUSH_UPDATE_CURRENT, so S is set
-        if self.update:
-            self._copy_to_current()
-            self.update, self.stored = False, True
-
-    def color_material(self, face: str, mode: str) -> None:  # _mesa_ColorMaterial
-        if (face, mode) == self.state:
-            return
-        self._flush_vertices()
-        self.state = (face, mode)
-        if self.enabled:
-            self._flush_current()
-            self._update_color_material()
-
-    def enable(self) -> None:  # glEnable(GL_COLOR_MATERIAL)
-        self._flush_vertices()
-        self._flush_current()
-        self.enabled = True
-        self._update_color_material()
-
-    def color(self, color: Iterable[float]) -> None:  # glColor4fv outside glBegin/glEnd
-        self.pending_color = _f32(color)
-        self.update = True
-
-    def query(self) -> dict[Key, Color]:  # glGetMaterialfv flushes first
-        self._flush_vertices()
-        self._flush_current()
-        return dict(self.material)
-
-    # The calls of a call stream beyond litmus's scene calls (oracle.stream_deviations runs them)
-
-    def disable(self) -> None:  # glDisable(GL_COLOR_MATERIAL) while enabled
-        self._flush_vertices()
-        self._flush_current()
-        self.enabled = False
-
-    def attribute(self) -> None:  # glNormal (or another vertex attribute) outside glBegin/glEnd: buffered
-        self.update = True
-
-    def material_call(self, values: Mapping[Key, Color]) -> None:  # a valid glMaterial outside glBegin/glEnd
-        self.pending_material.update({k: _f32(c) for k, c in values.items()})
-        self.update = True
-
-    def state_change(self) -> None:  # a call that changes other state: FLUSH_VERTICES
-        self._flush_vertices()
-
-    def current_query(self) -> None:  # glGetFloatv of a current attribute: FLUSH_CURRENT
-        self._flush_current()
-
-    def begin(self) -> None:  # glBegin, after the probe's marker: attributes set outside are flushed in full
-        self._flush_vertices()
-        if self.pending_color is not None or self.pending_material:
-            self.stored = True
-            self._flush_vertices()
-
-    def end(self, vertices: int) -> None:  # glEnd: stored vertices to flush, if it had any
-        self.stored = self.stored or vertices > 0
-
-
-MesaMaterialState = _MesaMaterialState  # for oracle.stream_deviations, which runs it over call streams
-
-
-def mesa_color_material(material: Mapping[Key, Color], pending: Mapping[Key, Color], shininess_calls: Iterable[float],
-                        stages: Iterable[tuple[str, str, Iterable[float]]], final: tuple[str, str]) -> dict[Key, Color]:
-    """Mesa's material after litmus's colour-material calls (what glGetMaterialfv returns before drawing).
-
-    ``material``: every (face, property)'s value before the stages, ``pending``: those set by a glMaterial call
-    (still buffered in vbo), ``shininess_calls``: the values of the glMaterialf(GL_SHININESS) calls emitted,
-    ``stages``: (face, mode, colour) in order, ``final``: the last glColorMaterial's (face, mode), with
-    GL_COLOR_MATERIAL enabled. The call order is conformance/glcalls.py's: glColorMaterial(stage 0), glEnable,
-    glColor(stage 0), then per later stage glColorMaterial and glColor, then glColorMaterial(final); with no
-    stages glColorMaterial(final), then glEnable. Values are rounded to float32 (what GL stores and compares).
-    """
-    mesa = _MesaMaterialState(material, pending, shininess_calls)
-    for k, (face, mode, color) in enumerate(stages):
-        mesa.color_material(face, mode)
-        if k == 0:
-            mesa.enable()
-        mesa.color(color)
-    mesa.color_material(*final)
-    if not mesa.enabled:
-        mesa.enable()
-    return mesa.query()
