@@ -45,6 +45,7 @@ from oracle.scene import (
 )
 from oracle.scene_json import scene_from_json
 from oracle.shading import FACES, Shading
+from oracle.shading_variant import GL, ShadingVariant
 
 BACKEND = "osmesa-llvmpipe"
 # the expectations file's deviation names -> the model of each
@@ -113,6 +114,19 @@ def test_unknown_deviation_names_are_refused() -> None:
     with pytest.raises(ValueError, match="no_such_bug"):
         shading_variant(("no_such_bug",))
     assert check_deviations(["eye_w_undivided", "eye_w_undivided"]) == {"eye_w_undivided"}
+
+
+def test_the_models_fill_in_the_oracle_s_generic_variation_points() -> None:
+    assert shading_variant(()) == GL
+    assert shading_variant(("eye_w_undivided",)) == ShadingVariant(divide_w=False)
+    scene = Scene(lights=(Light(position=(0, 0, 2, 1)),), vertices=Vertices([[0.5, 0, 0, 0.5]]), modelview=EYE,
+                  primitive="points")
+    by_name = shade(scene, variant=shading_variant(("eye_w_undivided",)))
+    by_hand = shade(scene, variant=ShadingVariant(divide_w=False))
+    assert np.array_equal(by_name.front.primary, by_hand.front.primary)
+    assert not np.array_equal(by_hand.front.primary, shade(scene).front.primary)
+    with pytest.raises(ValueError, match="go together"):
+        ShadingVariant(stepped_faces=lambda s: ("front",))
 
 
 def test_phong_form_refuses_the_half_vector_models_only() -> None:

@@ -21,7 +21,7 @@ from conformance.glcalls import ArrayRef, GLCall, GLenum, PointLoop, gl_calls, t
 from oracle.calls import Call, CallStream, read_stream, write_stream
 from oracle.calls import call as c
 from oracle.examples import lecture_scenes
-from oracle.glstate import Execution, execute, shade_draw
+from oracle.glstate import DrawVariant, Execution, execute, shade_draw
 from oracle.glstate.errors import ERROR_CODES, ERROR_NAMES
 from oracle.lighting import shade
 from oracle.matrices import matrix
@@ -653,6 +653,35 @@ def test_shade_draw_lights_each_segment_under_its_material() -> None:
     one = Scene(lights=(Light(index=0),), primitive="points", vertices=Vertices([[0, 0, 0, 1]]),
                 material=Materials(Material(diffuse=(0.5, 0, 0, 1)), Material(diffuse=(0.5, 0, 0, 1))))
     assert np.array_equal(got[1:], shade(one).front.primary)
+
+
+def test_a_draw_variant_replaces_the_vertices_drawn_and_the_material_held() -> None:
+    stream = CallStream((c("glEnable", "GL_LIGHTING"), c("glEnable", "GL_LIGHT0"), c("glBegin", "GL_POINTS"),
+                         c("glVertex3f", 0, 0, 0), c("glVertex3f", 1, 0, 0), c("glEnd")))
+    (gl,) = execute(stream).draws
+    assert len(gl.scene.vertices) == 2
+    calls = []
+
+    def last_twice(primitive: str, n: int, from_list: bool) -> list[int]:
+        calls.append((primitive, n, from_list))
+        return [n - 1, n - 1, 0]
+
+    (drawn,) = execute(stream, variant=DrawVariant(draws=last_twice)).draws
+    assert calls == [("points", 2, False)]
+    assert drawn.scene.vertices.position[:, 0].tolist() == [1.0, 1.0, 0.0]
+    # the material held replaces an array draw's (its properties colour material does not track); a glBegin/glEnd
+    # draw keeps the material its vertices were given
+    held = DrawVariant(materials={0: {("front", "diffuse"): (0.5, 0.0, 0.0, 1.0)}})
+    (same,) = execute(stream, variant=held).draws
+    assert np.array_equal(shade_draw(same).front.primary, shade_draw(gl).front.primary)
+    array = CallStream((c("glEnable", "GL_LIGHTING"), c("glEnable", "GL_LIGHT0"),
+                        c("glEnableClientState", "GL_VERTEX_ARRAY"), c("glVertexPointer", 2, "GL_FLOAT", 0, ((0, 0),)),
+                        c("glDrawArrays", "GL_POINTS", 0, 1)))
+    (plain,) = execute(array).draws
+    (reddened,) = execute(array, variant=held).draws
+    # light 0 white from +z, normal +z, ambient 0.2 * 0.2: 0.04 + diffuse (0.8 grey, or the held (0.5, 0, 0))
+    assert np.allclose(shade_draw(plain).front.primary, [[0.84, 0.84, 0.84, 1]])
+    assert np.allclose(shade_draw(reddened).front.primary, [[0.54, 0.04, 0.04, 1]])
 
 
 def test_to_stream_names_enums_and_gives_arrays_as_rows() -> None:
