@@ -87,11 +87,11 @@ EXPECTATIONS_KEY = pytest.StashKey[Any]()  # the session's Expectations, read on
 SUMMARY_KEY = pytest.StashKey[str]()  # the report's summary line, for the terminal summary
 
 
-def expectations_of(config: pytest.Config):  # -> conformance.expectations.Expectations
+def expectations_of(config: pytest.Config):  # -> conformance.deviations.expectations.Expectations
     """The known deviations this session judges with (read once; a bad file is a usage error)."""
     cached = config.stash.get(EXPECTATIONS_KEY, None)
     if cached is None:
-        from conformance.expectations import ExpectationsError, choose_expectations
+        from conformance.deviations.expectations import ExpectationsError, choose_expectations
 
         backend = _option(config, "--backend", "litmus_backend") or DEFAULT_BACKEND
         try:

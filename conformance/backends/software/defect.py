@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from conformance.backends.software.oracle import OracleBackend
+from conformance.deviations.variants import shading_variant
 from oracle.glstate.machine import Draw
 from oracle.lighting import shade
 from oracle.scene import MAX_LIGHTS, Scene
@@ -51,7 +52,7 @@ class DefectBackend(OracleBackend):
 
     ``defect``: one line saying what it does wrong (shown as the renderer in reports). ``specular``: the
     specular form the oracle computes ("blinn", GL's; "phong", the lecture's R.V). ``deviations``: names of
-    oracle.deviations.DEVIATIONS to compute (the known deviations of real implementations).
+    conformance.deviations.scene_models.DEVIATIONS to compute (the known deviations of real implementations).
     """
 
     defect: str = ""
@@ -87,7 +88,7 @@ class DefectBackend(OracleBackend):
     def shade(self, scene: Scene) -> Shading:
         """The defect's colours for the scene GL ends up with."""
         lit = self.transform_scene(scene)
-        return self.transform_output(lit, shade(lit, specular=self.specular, deviations=self.deviations))
+        return self.transform_output(lit, shade(lit, specular=self.specular, variant=shading_variant(self.deviations)))
 
     def probe_shading(self, scene: Scene, draw: Draw, rejected: bool) -> Shading:
         """The oracle backend's hook for every scene probe: the defect's colours for the scene GL accepted, the
