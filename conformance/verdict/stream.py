@@ -22,13 +22,14 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 
 from conformance.backends.stream_feedback import error_read_points
+from conformance.verdict.case import worst_of
 from conformance.verdict.scene import (
     PIXEL_RULE,
     Judgement,
@@ -41,7 +42,7 @@ from conformance.verdict.scene import (
 from conformance.vocabulary import STREAM_PROBE, Status
 from oracle.bounds import GL_SPEC
 from oracle.calls import CallStream
-from oracle.glstate.machine import Draw, Execution, shade_draw
+from oracle.glstate.machine import Draw, DrawHook, DrawVertices, Execution, shade_draw
 from oracle.raster import FrameDraw, clip_coordinates, predict_frame, triangles
 from oracle.shading import Shading
 from oracle.stream_deviations import StreamDeviation
@@ -303,7 +304,7 @@ def _model_execution(stream: CallStream, models: list[StreamDeviation], limits: 
     held = next((m.materials(stream, Machine) for m in models if m.materials is not None), None)
     if redraw is None and held is None:
         return execute(stream, **limits)
-    return execute(stream, **limits, machine_class=_modelled_machine(redraw, held or {}))
+    return execute(stream, **limits, draw_hook=_model_draws(redraw, held or {}))
 
 
 def _held_material(state: Any, held: dict[tuple[str, str], tuple[float, ...]]) -> dict:
@@ -316,28 +317,24 @@ def _held_material(state: Any, held: dict[tuple[str, str], tuple[float, ...]]) -
     return material
 
 
-def _modelled_machine(redraw: Callable[[str, int, bool], list[int] | None] | None, held: dict[int, dict]) -> type:
-    """A state machine that draws, where ``redraw`` gives rows, those received vertices instead of all of them (a
-    ``draws`` model of ``oracle.stream_deviations``), and lights an array draw with an entry in ``held`` with that
-    material (a ``materials`` model)."""
-    from oracle.glstate.machine import Machine
+def _model_draws(redraw: Callable[[str, int, bool], list[int] | None] | None, held: dict[int, dict]) -> DrawHook:
+    """The state machine's draw hook that draws, where ``redraw`` gives rows, those received vertices instead of
+    all of them (a ``draws`` model of ``oracle.stream_deviations``), and lights an array draw with an entry in
+    ``held`` with that material (a ``materials`` model)."""
 
-    class Redrawing(Machine):
-        def _emit(self, ordinal: int, path: tuple[int, ...], primitive: str, positions: np.ndarray,
-                  normals: np.ndarray, colors: np.ndarray, materials: Any, epochs: Any, elements: Any,
-                  extra: Any = (), provenance: Any = None) -> None:
-            n = len(positions)
-            rows = redraw(primitive, n, len(path) > 1) if redraw else None  # path (call, entry, ...): from a list
-            if rows is not None:
-                positions, normals, colors = positions[rows], normals[rows], colors[rows]
-                epochs = None if epochs is None else [epochs[i] for i in rows]
-                elements = tuple(elements[i] for i in rows) if elements and len(elements) == n else elements
-            if materials is None and ordinal in held:
-                materials, epochs = [_held_material(self.state, held[ordinal])], [0] * len(positions)
-            super()._emit(ordinal, path, primitive, positions, normals, colors, materials, epochs, elements, extra,
-                          provenance)
+    def hook(v: DrawVertices, state: Any) -> DrawVertices:
+        n = len(v.positions)
+        rows = redraw(v.primitive, n, len(v.path) > 1) if redraw else None  # path (call, entry, ...): from a list
+        if rows is not None:
+            v = replace(v, positions=v.positions[rows], normals=v.normals[rows], colors=v.colors[rows],
+                        epochs=None if v.epochs is None else [v.epochs[i] for i in rows],
+                        elements=tuple(v.elements[i] for i in rows) if v.elements and len(v.elements) == n
+                        else v.elements)
+        if v.materials is None and v.ordinal in held:
+            v = replace(v, materials=[_held_material(state, held[v.ordinal])], epochs=[0] * len(v.positions))
+        return v
 
-    return Redrawing
+    return hook
 
 
 def _judge_stream(stream: CallStream, execution: Execution, result: Any, second_look: DrawJudge | None,
@@ -362,9 +359,7 @@ def _judge_stream(stream: CallStream, execution: Execution, result: Any, second_
     statuses = [j.status for j in judged] + ([Status.FAIL] if out.problems else [])
     if out.pixels is not None and out.pixels.status >= Status.FAIL:
         statuses.append(out.pixels.status)
-    worst = max(statuses, default=Status.PASS)
-    if worst < Status.FAIL and (known_errors or any(j.status == Status.KNOWN for j in judged)):
-        worst = Status.KNOWN
+    worst = worst_of(statuses, known=bool(known_errors))  # a known draw is KNOWN in the order already
     failing = [j for j in judged if j.status >= Status.FAIL] or [j for j in judged if j.status == Status.KNOWN]
     out.status = worst
     out.vertices = sum(j.vertices for j in judged)

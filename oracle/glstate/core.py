@@ -15,7 +15,7 @@ import numpy as np
 
 from oracle.calls import Call, enum_arg, enum_value
 from oracle.glstate.state import GLState
-from oracle.glstate.types import Draw, GLError, Query
+from oracle.glstate.types import Draw, DrawHook, GLError, Query
 
 NAN4 = (float("nan"),) * 4
 
@@ -38,10 +38,12 @@ class OpenDraw:
 
 
 class MachineBase:
-    """State, outputs and shared helpers; ``top`` is the index of the top-level call now running."""
+    """State, outputs and shared helpers; ``top`` is the index of the top-level call now running.
+    ``draw_hook``: what every draw's vertices go through before their Draw is built (none by default)."""
 
-    def __init__(self, state: GLState):
+    def __init__(self, state: GLState, draw_hook: DrawHook | None = None):
         self.state = state
+        self.draw_hook = draw_hook
         self.draws: list[Draw] = []
         self.queries: list[Query] = []
         self.errors: list[GLError] = []

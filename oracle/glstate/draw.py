@@ -21,7 +21,7 @@ from oracle.glstate.core import NAN4, OpenDraw
 from oracle.glstate.depth import DepthCalls
 from oracle.glstate.draw_scene import build_scene, judged_count
 from oracle.glstate.params import to_float32
-from oracle.glstate.types import Draw, Segment
+from oracle.glstate.types import Draw, DrawVertices, Segment
 from oracle.glstate.unmodelled import OTHER_CLIENT_ARRAYS, PIXEL_CAPS, VERTEX_CLIENT_ARRAYS
 from oracle.glstate.varray import (
     ARRAY_ENUMS,
@@ -66,7 +66,13 @@ class DrawingCalls(DepthCalls):
               colors: np.ndarray, materials: Sequence[dict] | None, epochs: Sequence[int] | None,
               elements: tuple[int, ...] | None, extra: Sequence[str] = (), provenance: dict | None = None) -> None:
         """Build the Draw of these vertices under the current state (``materials[epochs[i]]``: the material
-        vertex i was specified under, for glBegin/glEnd) and record it."""
+        vertex i was specified under, for glBegin/glEnd) and record it; the machine's ``draw_hook`` first, if
+        it has one."""
+        if self.draw_hook is not None:
+            got = self.draw_hook(DrawVertices(ordinal, path, primitive, positions, normals, colors, materials, epochs,
+                                              elements), self.state)
+            positions, normals, colors = got.positions, got.normals, got.colors
+            materials, epochs, elements = got.materials, got.epochs, got.elements
         st = self.state
         n = len(positions)
         first = materials[epochs[0]] if materials and epochs else None

@@ -41,12 +41,12 @@ from oracle.glstate.get import QueryCalls
 from oracle.glstate.light import LightingCalls
 from oracle.glstate.state import GLState, ListCompile
 from oracle.glstate.transform import TransformCalls
-from oracle.glstate.types import Draw, Execution, GLError, Query, Segment
+from oracle.glstate.types import Draw, DrawHook, DrawVertices, Execution, GLError, Query, Segment
 from oracle.glstate.unmodelled import TEXTURE_UNIT_CALLS, classify, compiled
 from oracle.glstate.varray import ClientArrays
 
-__all__ = ["Draw", "Execution", "GLError", "GLState", "Query", "Segment", "StreamLimitError", "execute",
-           "executed_calls", "shade_draw"]
+__all__ = ["Draw", "DrawHook", "DrawVertices", "Execution", "GLError", "GLState", "Query", "Segment",
+           "StreamLimitError", "execute", "executed_calls", "shade_draw"]
 
 MAX_LIST_NESTING = 64
 MAX_STREAM_CALLS = 1_000_000
@@ -292,19 +292,20 @@ class Machine(TransformCalls, LightingCalls, EnableCalls, DrawingCalls, QueryCal
 
 def execute(stream: CallStream, *, max_lights: int = 8, max_modelview_depth: int = 32, max_projection_depth: int = 2,
             viewport: tuple[int, int, int, int] = (0, 0, 64, 64), max_texture_depth: int = 2,
-            machine_class: type[Machine] = Machine) -> Execution:
+            machine_class: type[Machine] = Machine, draw_hook: DrawHook | None = None) -> Execution:
     """Run ``stream`` from GL's initial state (``viewport``: the drawable's, which GL starts with; the limits:
     the implementation's, the spec's minimums by default). ``machine_class``: a Machine subclass that runs it
-    instead (a known deviation's model of what an implementation draws). Raises ValueError if a modelled call's
-    arguments do not parse (``oracle.calls.stream_problems``), StreamLimitError (a ValueError) if the stream is
-    beyond the limits (check_limits)."""
+    instead. ``draw_hook``: what each draw's vertices go through before their Draw is built
+    (``oracle.glstate.types.DrawHook``: a known deviation's model of what an implementation draws). Raises
+    ValueError if a modelled call's arguments do not parse (``oracle.calls.stream_problems``), StreamLimitError
+    (a ValueError) if the stream is beyond the limits (check_limits)."""
     problems = stream_problems(stream)
     if problems:
         raise ValueError(f"call stream {stream.name or '(unnamed)'}: {problems[0]}")
     check_limits(stream)
     depths = {"modelview": max_modelview_depth, "projection": max_projection_depth, "texture": max_texture_depth}
     state = GLState(max_lights=max_lights, max_depths=depths, viewport=tuple(int(v) for v in viewport))
-    machine = machine_class(state)
+    machine = machine_class(state, draw_hook)
     machine.run(stream)
     draws: Sequence[Draw] = sorted(machine.draws, key=lambda d: d.ordinal)
     return Execution(list(draws), machine.queries, machine.errors, machine.unmodelled, state)

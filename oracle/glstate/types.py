@@ -6,13 +6,42 @@ Plain frozen data, so that a stream's expectations can be compared, printed and 
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from oracle.scene import Scene
 
 if TYPE_CHECKING:
     from oracle.glstate.state import GLState
+
+
+@dataclass(frozen=True)
+class DrawVertices:
+    """One draw command's vertices as the machine received them, before it builds their ``Draw``: what a draw
+    hook (``execute(..., draw_hook=...)``) sees and may change.
+
+    ``materials[epochs[i]]``: the material vertex i was specified under (glBegin/glEnd; None for an array draw,
+    which takes the state's); ``elements``: the array element of each vertex (None for glBegin/glEnd);
+    ``path``: (top-level call, display-list entry, ...), longer than one for a draw from a display list.
+    """
+
+    ordinal: int
+    path: tuple[int, ...]
+    primitive: str
+    positions: np.ndarray
+    normals: np.ndarray
+    colors: np.ndarray
+    materials: Sequence[dict] | None
+    epochs: Sequence[int] | None
+    elements: tuple[int, ...] | None
+
+
+DrawHook = Callable[[DrawVertices, "GLState"], DrawVertices]
+"""Given a draw's vertices and the state it is drawn under, the vertices to draw instead: a model of an
+implementation that draws other vertices or lights them with another material (``oracle.stream_deviations``)."""
 
 
 @dataclass(frozen=True)
