@@ -21,11 +21,12 @@ import numpy as np
 from conformance.capabilities import FULL, Capabilities, capabilities_of
 from conformance.expectations import NONE as NO_EXPECTATIONS
 from conformance.expectations import Deviation, Expectations
+from conformance.verdict.case import Case
+from conformance.verdict.check import check_scene, check_stream
 from conformance.verdict.known import recognise
 from conformance.verdict.scene import (
     Judgement,
     PixelJudgement,
-    judge_image,
     judge_vertices,
     oracle_shading,
     pixel_ratio,
@@ -56,6 +57,9 @@ class Recorder:
         if self._file is not None:
             self._file.write(json.dumps(record, default=_json_default) + "\n")
             self._file.flush()
+
+    def write_case(self, case: Case) -> None:
+        self.write(case.to_json())
 
     def close(self) -> None:
         if self._file is not None:
@@ -91,6 +95,7 @@ class Session:
         self.failure_records: dict[str, int] = {}
         self.started = time.time()
         self._image_count = 0
+        self._shaded: tuple[Scene, Any] | None = None  # the last scene judged and the oracle's shading of it
 
     @property
     def backend(self):  # -> Backend | None
@@ -161,6 +166,43 @@ class Session:
             return scene, "a value is not representable in 16.16 fixed point, and this check compares values as set"
         return fixed, None
 
+    def scene_verdict(self, scene: Scene, probe: str, *, feature: str = "", test: str = "",
+                      **opts: Any) -> tuple[Judgement, Any, Scene]:
+        """The suite's check of one scene on one probe: (the verdict, the probe's result, the scene as sent).
+
+        The scene goes as the backend receives it (``as_sent``), through the probe, and is judged by
+        ``conformance.verdict.check.check_scene`` with this session's expectations; nothing is recorded. The
+        result is None where the probe cannot run the scene (the verdict is then unsupported, saying why).
+        ``litmus probe`` calls this too, so a replayed case gets the verdict its run recorded."""
+        sent, reason = self.as_sent(scene, probe)
+        if reason:
+            return Judgement(Status.UNSUPPORTED, probe, detail=reason), None, sent
+        if self._shaded is None or self._shaded[0] != sent:  # the oracle once while the scene sent is the same
+            self._shaded = (sent, oracle_shading(sent))
+        result = self.run_probe(probe, sent, **opts)
+        judgement = check_scene(sent, result, self.expectations, feature=feature, test=test, shading=self._shaded[1])
+        return judgement, result, sent
+
+    def stream_verdict(self, stream: CallStream, *, feature: str = "", test: str = "",
+                       image: bool = True, size: tuple[int, int] | None = None) -> tuple[StreamJudgement, Any]:
+        """The suite's check of one call stream: (the verdict, the calls probe's result; None where the backend's
+        API has no calls probe).
+
+        The oracle's state machine runs with the backend's own limits (``execute``), the probe renders the
+        viewports' extent (or ``size``) when ``image`` and the session runs the image probe, and
+        ``conformance.verdict.check.check_stream`` judges with this session's expectations; nothing is recorded.
+        ``litmus probe`` calls this too."""
+        reason = self.capabilities.probe_reason(STREAM_PROBE)
+        if reason:
+            return StreamJudgement(Status.UNSUPPORTED, STREAM_PROBE, detail=reason), None
+        execution = self.execute(stream)
+        if size is None and image and "image" in self.probes:
+            size = stream_image_size(execution)
+        result = self.run_probe(STREAM_PROBE, stream, size=size if image else None)
+        judgement = check_stream(stream, execution, result, self.expectations, feature=feature, test=test,
+                                 limits=self.limits())
+        return judgement, result
+
     def limits(self) -> dict[str, int]:
         backend = self.backend
         info = backend.describe() if backend is not None else {}
@@ -213,11 +255,9 @@ class Check:
         self.failed = False  # once a failure is raised, hypothesis is shrinking: later cases are its attempts
         self.known: dict[str, int] = {}
 
-    def _judged(self, scene: Scene, judgement: Judgement, result: Any, shading: Any = None) -> Judgement:
-        """Record a judgement, known deviations recognised first, and steer hypothesis by its error."""
-        judgement = recognise(scene, result, judgement, self.session.expectations, feature=self.feature,
-                              test=self.test, shading=shading)
-        self._record(scene, judgement, result)
+    def _judged(self, scene: Scene, judgement: Judgement, result: Any) -> Judgement:
+        """Record a judgement (known deviations already recognised) and steer hypothesis by its error."""
+        self.record(scene, judgement, result)
         if judgement.status == Status.KNOWN:
             self._count_known(judgement)
             if judgement.model_worst_ratio is not None:  # steer by the distance from the model, not from GL 2.1
@@ -246,18 +286,13 @@ class Check:
     def check(self, scene: Scene, probes: Sequence[str] = VERTEX_PROBES) -> list[Judgement]:
         """Run the scene through each requested vertex probe, judge, record; raise AssertionError on failure."""
         __tracebackhide__ = True
-        shaded: tuple[Scene, Any] | None = None  # the oracle once for every probe, while the scene sent is the same
         judgements = []
         for probe in (p for p in probes if p in self.session.probes):
-            sent, reason = self.session.as_sent(scene, probe)
-            if reason:
-                judgements.append(self.unsupported(sent, probe, reason))
+            judgement, result, sent = self.session.scene_verdict(scene, probe, feature=self.feature, test=self.test)
+            if result is None:
+                judgements.append(self.unsupported(sent, probe, judgement.detail))
                 continue
-            if shaded is None or shaded[0] != sent:
-                shaded = (sent, oracle_shading(sent))
-            shading = shaded[1]
-            result = self.session.run_probe(probe, sent)
-            judgements.append(self._judged(sent, judge_vertices(sent, result, shading), result, shading))
+            judgements.append(self._judged(sent, judgement, result))
         failing = [j for j in judgements if j.status >= Status.FAIL]
         if failing:
             self._raise(scene, failing)
@@ -268,12 +303,11 @@ class Check:
         __tracebackhide__ = True
         if "image" not in self.session.probes:
             return None
-        scene, reason = self.session.as_sent(scene, "image")
-        if reason:
-            return self.unsupported(scene, "image", reason)  # type: ignore[return-value]
-        result = self.session.run_probe("image", scene, size=size)
-        shading = oracle_shading(scene)
-        judgement = self._judged(scene, judge_image(scene, result, shading), result, shading)
+        judgement, result, scene = self.session.scene_verdict(scene, "image", feature=self.feature, test=self.test,
+                                                              size=size)
+        if result is None:
+            return self.unsupported(scene, "image", judgement.detail)  # type: ignore[return-value]
+        judgement = self._judged(scene, judgement, result)
         if judgement.status >= Status.FAIL:
             self._raise(scene, [judgement])
         return judgement  # type: ignore[return-value]
@@ -294,8 +328,8 @@ class Check:
         expected = {path: want for path, want in expected.items() if capabilities.reports(path)}
         result = self.session.run_probe("point", sent)
         if result.status not in ("ok", "gl-error"):
-            judgement = self._judged(scene, Judgement(verdict_of_probe_status(result.status), "state",
-                                                      detail=result.detail), result)
+            judgement = self._judged(scene, self._recognised(scene, result, Judgement(
+                verdict_of_probe_status(result.status), "state", detail=result.detail)), result)
             if judgement.status >= Status.FAIL:
                 self._raise(scene, [judgement])
             return result
@@ -315,30 +349,23 @@ class Check:
         judgement = Judgement(status, "state", vertices=len(expected) + len(errors), failed=len(problems),
                               rule=f"state: |GL - expected| <= {abs_:g} + {rel:g} |expected|; GL errors exactly "
                               "those expected", detail="; ".join(problems))
-        judgement = self._judged(scene, judgement, result)
+        judgement = self._judged(scene, self._recognised(scene, result, judgement), result)
         if judgement.status >= Status.FAIL:
             self._raise(scene, [judgement])
         return result
+
+    def _recognised(self, scene: Scene, result: Any, judgement: Judgement) -> Judgement:
+        """A state check's judgement, known deviations recognised (a coarse expectation may mask it)."""
+        return recognise(scene, result, judgement, self.session.expectations, feature=self.feature, test=self.test)
 
     def check_stream(self, stream: CallStream, *, image: bool = True) -> StreamJudgement:
         """Run a call stream on the backend (the "calls" probe), judge every draw, query and GL error against
         the oracle's state machine, and the pixels when ``image``; record; raise AssertionError on failure."""
         __tracebackhide__ = True
-        reason = self.session.capabilities.probe_reason(STREAM_PROBE)
-        if reason:
-            judgement = StreamJudgement(Status.UNSUPPORTED, STREAM_PROBE, detail=reason)
+        judgement, result = self.session.stream_verdict(stream, feature=self.feature, test=self.test, image=image)
+        if result is None:
             self._record_stream(stream, judgement, None)
             return judgement
-        execution = self.session.execute(stream)
-        size = stream_image_size(execution) if image and "image" in self.session.probes else None
-        result = self.session.run_probe(STREAM_PROBE, stream, size=size)
-
-        def second_look(draw: Any, sub: Any, judgement: Judgement, shading: Any) -> Judgement:
-            return recognise(draw.scene, sub, judgement, self.session.expectations, feature=self.feature,
-                             test=self.test, shading=shading)
-
-        judgement = judge_stream(stream, execution, result, second_look, self.session.expectations.error_models,
-                                 self.session.limits())
         if judgement.status == Status.KNOWN:
             self._count_known(judgement)
         _target(judgement)
@@ -376,17 +403,20 @@ class Check:
             raise AssertionError(stream_failure_message(self.feature, self.session.backend_name, stream, judgement))
 
     def _record_stream(self, stream: CallStream, judgement: StreamJudgement, result: Any, **extra: Any) -> None:
-        record: dict[str, Any] = {"type": "case", "feature": self.feature, "test": self.test,
-                                  "backend": self.session.backend_name, **judgement.as_dict(), **extra}
+        details: dict[str, Any] = dict(extra)
         if self.failed and not _final_example():
-            record["shrinking"] = True
+            details["shrinking"] = True
         if judgement.status != Status.PASS:
-            record["stream"] = stream_to_json(stream)
-            record["gl_errors"] = getattr(result, "gl_errors", [])
+            details["stream"] = stream_to_json(stream)
+            details["gl_errors"] = getattr(result, "gl_errors", [])
             px = judgement.pixels
             if px is not None and px.status >= Status.FAIL and px.expected_image is not None:
-                record["images"] = self.session.save_images(px, result.image)
-        self.session.recorder.write(record)
+                details["images"] = self.session.save_images(px, result.image)
+        self.session.recorder.write_case(self._case(judgement, details))
+
+    def _case(self, judgement: Judgement, details: dict[str, Any]) -> Case:
+        return Case.of_judgement(judgement.as_dict(), feature=self.feature, test=self.test,
+                                 backend=self.session.backend_name, **details)
 
     def replay(self, deviation: Deviation) -> None:
         """Run a known deviation's minimal scene through the probes that see it: known (or ambiguous) is as
@@ -422,7 +452,7 @@ class Check:
                           + (" (allowed by --allow-fixed)" if self.session.allow_fixed else " (or pass --allow-fixed)"))
                 judgement = replace(exact, status=Status.PASS if self.session.allow_fixed else Status.FAIL,
                                     detail=detail)
-            self._record(scene, judgement, result, deviation=deviation.name, fixed=fixed)
+            self.record(scene, judgement, result, deviation=deviation.name, fixed=fixed)
             if judgement.status == Status.KNOWN:
                 self._count_known(judgement)
             if judgement.status >= Status.FAIL:
@@ -433,32 +463,36 @@ class Check:
     def unsupported_feature(self, reason: str) -> None:
         """Record that the backend's API lacks this whole feature (one case, in the column of its probe)."""
         probe = STREAM_PROBE if self.feature in STREAM_FEATURES else "point"
-        self.session.recorder.write({"type": "case", "feature": self.feature, "test": self.test,
-                                     "backend": self.session.backend_name,
-                                     **Judgement(Status.UNSUPPORTED, probe, detail=reason).as_dict()})
+        self.session.recorder.write_case(self._case(Judgement(Status.UNSUPPORTED, probe, detail=reason), {}))
 
     def unsupported(self, scene: Scene, probe: str, reason: str) -> Judgement:
         """Record that the backend's API cannot run this probe on this scene (nothing was sent)."""
         judgement = Judgement(Status.UNSUPPORTED, probe, detail=reason)
-        self._record(scene, judgement, None)
+        self.record(scene, judgement, None)
         return judgement
 
-    def _record(self, scene: Scene, judgement: Judgement, result: Any, **extra: Any) -> None:
-        record: dict[str, Any] = {"type": "case", "feature": self.feature, "test": self.test,
-                                  "backend": self.session.backend_name, **judgement.as_dict(), **extra}
+    def record(self, scene: Scene, judgement: Judgement, result: Any, **extra: Any) -> Case:
+        """Write one scene's case: the judgement, ``extra`` (a trace's place, a replayed deviation's name), and
+        for a case that did not pass its scene, GL errors and images; past MAX_FAILURE_RECORDS_PER_TEST failing
+        cases of a test and probe, only two of each one's mismatches."""
+        details: dict[str, Any] = dict(extra)
         if self.failed and not _final_example():
-            record["shrinking"] = True  # hypothesis's attempt to shrink a failure already raised: not a new case
+            details["shrinking"] = True  # hypothesis's attempt to shrink a failure already raised: not a new case
+        shorten = False
         if judgement.status != Status.PASS:
             key = self.test + "/" + judgement.probe
             count = self.session.failure_records.get(key, 0)
             self.session.failure_records[key] = count + 1
-            if count >= MAX_FAILURE_RECORDS_PER_TEST and judgement.status in (Status.FAIL, Status.KNOWN):
-                record["mismatches"] = record["mismatches"][:2]
-            record["scene"] = scene_to_json(scene)
-            record["gl_errors"] = getattr(result, "gl_errors", [])
+            shorten = count >= MAX_FAILURE_RECORDS_PER_TEST and judgement.status in (Status.FAIL, Status.KNOWN)
+            details["scene"] = scene_to_json(scene)
+            details["gl_errors"] = getattr(result, "gl_errors", [])
             if isinstance(judgement, PixelJudgement) and judgement.expected_image is not None:
-                record["images"] = self.session.save_images(judgement, result.image)
-        self.session.recorder.write(record)
+                details["images"] = self.session.save_images(judgement, result.image)
+        case = self._case(judgement, details)
+        if shorten:
+            case.details["mismatches"] = case.mismatches[:2]
+        self.session.recorder.write_case(case)
+        return case
 
 
 def _final_example() -> bool:

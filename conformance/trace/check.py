@@ -47,7 +47,8 @@ from conformance.trace.dump import TraceTooLarge
 from conformance.trace.dump_lines import DumpFormatError
 from conformance.trace.inputs import TraceInput, TraceInputError, check_inputs, prepare
 from conformance.trace.programs import TIMEOUT_S, TraceToolError
-from conformance.verdict.known import recognise
+from conformance.verdict.case import Case, worst_of
+from conformance.verdict.check import check_scene
 from conformance.verdict.scene import (
     MAX_MISMATCHES_KEPT,
     PIXEL_RULE,
@@ -55,7 +56,6 @@ from conformance.verdict.scene import (
     Mismatch,
     PixelJudgement,
     judge_pixels,
-    judge_vertices,
     oracle_shading,
 )
 from conformance.verdict.stream import draw_shading, judge_stream_pixels
@@ -81,8 +81,7 @@ def frame_test(name: str, frame: int) -> str:
 def _combined(parts: Sequence[tuple[int, Judgement]], probe: str) -> Judgement:
     """One judgement over a draw's segments (``(first vertex, judgement)``), vertices in the draw's numbering."""
     judged = [j for _, j in parts]
-    worst = max(j.status for j in judged)
-    status = Status.KNOWN if worst < Status.FAIL and any(j.status == Status.KNOWN for j in judged) else worst
+    status = worst_of(judged)
     mismatches: list[Mismatch] = [replace(m, vertex=m.vertex + start) for start, j in parts for m in j.mismatches]
     known = tuple(sorted({k for j in judged for k in j.known}))
     ratios = [j.model_worst_ratio for j in judged if j.model_worst_ratio is not None]
@@ -91,7 +90,7 @@ def _combined(parts: Sequence[tuple[int, Judgement]], probe: str) -> Judgement:
     return Judgement(status, probe, vertices=sum(j.vertices for j in judged), failed=sum(j.failed for j in judged),
                      ambiguous=sum(j.ambiguous for j in judged), worst_ratio=max(j.worst_ratio for j in judged),
                      mismatches=mismatches[:MAX_MISMATCHES_KEPT], rule=judged[0].rule, known=known,
-                     coarse=any(j.coarse for j in judged), exact_status=max(exact).label if exact else "",
+                     coarse=any(j.coarse for j in judged), exact_status=worst_of(exact).label if exact else "",
                      model_worst_ratio=max(ratios) if ratios else None,
                      detail="; ".join([f"{len(parts)} segments (glMaterial between vertices, 2.6.3)", *details]))
 
@@ -109,9 +108,8 @@ class TraceRun:
 
     # -- one draw --------------------------------------------------------------------------------------
 
-    def _recognised(self, scene: Any, result: Any, judgement: Judgement, test: str, shading: Any) -> Judgement:
-        return recognise(scene, result, judgement, self.session.expectations, feature=FEATURE, test=test,
-                         shading=shading)
+    def _checked(self, scene: Scene, result: Any, test: str, shading: Any) -> Judgement:
+        return check_scene(scene, result, self.session.expectations, feature=FEATURE, test=test, shading=shading)
 
     def judge_draw(self, draw: Draw, test: str) -> list[tuple[Judgement, Any, Scene]]:
         """(judgement, probe result, the scene to record) per probe the draw is judged through (see the module
@@ -124,15 +122,13 @@ class TraceRun:
             shading = draw_shading(draw)
             for probe in VERTEX_PROBES:
                 result = self.session.run_probe(probe, draw.scene)
-                judgement = judge_vertices(draw.scene, result, shading)
-                out.append((self._recognised(draw.scene, result, judgement, test, shading), result, draw.scene))
+                out.append((self._checked(draw.scene, result, test, shading), result, draw.scene))
             return out
         parts, errors = [], []
         for seg in segments:
             shading = oracle_shading(seg.scene)
             result = self.session.run_probe("point", seg.scene)
-            judgement = judge_vertices(seg.scene, result, shading)
-            parts.append((seg.start, self._recognised(seg.scene, result, judgement, test, shading)))
+            parts.append((seg.start, self._checked(seg.scene, result, test, shading)))
             errors.extend(getattr(result, "gl_errors", []) or [])
         worst = max(range(len(parts)), key=lambda k: (parts[k][1].status, parts[k][1].worst_ratio))
         return [(_combined(parts, "point"), SimpleNamespace(gl_errors=errors), segments[worst].scene)]
@@ -147,11 +143,10 @@ class TraceRun:
         extra = {"trace": name, "frame": fd.frame.index, "draw": draw.ordinal,
                  "call_number": fd.frame.call_numbers[draw.call], "lit": draw.scene.lighting,
                  "provenance": provenance(draw, fd.frame)}
-        worst = Status.PASS
-        for judgement, result, scene in self.judge_draw(draw, test):
-            check._record(scene, judgement, result, **extra)  # the same record (scene, errors) as a suite case
-            worst = max(worst, judgement.status)
-        return worst
+        judged = self.judge_draw(draw, test)
+        for judgement, result, scene in judged:
+            check.record(scene, judgement, result, **extra)  # the same record (scene, errors) as a suite case
+        return worst_of(judgement for judgement, _, _ in judged)
 
     # -- one frame's pixels ------------------------------------------------------------------------------
 
@@ -176,14 +171,15 @@ class TraceRun:
         px, observed = self.judge_frame(fd, png, why_none)
         f = fd.frame
         px.detail = renumbered(px.detail, f)
-        record: dict[str, Any] = {"type": "case", "feature": FEATURE, "test": frame_test(name, f.index),
-                                  "backend": "glretrace", **px.as_dict(), "trace": name, "frame": f.index,
-                                  "call_number": f.call_numbers[-1], "pixel_source": PIXEL_SOURCE}
+        details: dict[str, Any] = {"trace": name, "frame": f.index, "call_number": f.call_numbers[-1],
+                                   "pixel_source": PIXEL_SOURCE}
         if png is not None:
-            record["snapshot"] = png.relative_to(self.report_dir.resolve()).as_posix()
+            details["snapshot"] = png.relative_to(self.report_dir.resolve()).as_posix()
         if px.status >= Status.FAIL and px.expected_image is not None and observed is not None:
-            record["images"] = self.session.save_images(px, observed)
-        self.session.recorder.write(record)
+            details["images"] = self.session.save_images(px, observed)
+        case = Case.of_judgement(px.as_dict(), feature=FEATURE, test=frame_test(name, f.index), backend="glretrace",
+                                 **details)
+        self.session.recorder.write_case(case)
         return px.status
 
     # -- one trace -------------------------------------------------------------------------------------
@@ -204,14 +200,14 @@ class TraceRun:
         item, per_frame, execution = loaded.item, loaded.per_frame, loaded.execution
         images, why_none = ({}, NO_FRAME_END) if loaded.whole_frame else self.snapshots(item)
         self.session.recorder.write(self.trace_record(item, per_frame, execution, images, why_none))
-        worst = Status.PASS
+        verdicts = []
         for fd in per_frame:
-            for draw in fd.draws:
-                worst = max(worst, self.record_draw(item.name, fd, draw))
+            verdicts += [self.record_draw(item.name, fd, draw) for draw in fd.draws]
             if self.judge_frames:
                 png = images.get(fd.frame.index)
                 reason = why_none or ("" if png is not None else "glretrace gave no snapshot of this frame")
-                worst = max(worst, self.record_frame(item.name, fd, png, reason))
+                verdicts.append(self.record_frame(item.name, fd, png, reason))
+        worst = worst_of(verdicts)
         failed = worst >= Status.FAIL
         self.session.recorder.write({"type": "test", "nodeid": f"trace {item.name}", "feature": FEATURE,
                                      "outcome": "failed" if failed else "passed"})
@@ -375,7 +371,7 @@ def _judge(loaded: Sequence[LoadedTrace], paths: Sequence[Path], backend: str, r
     started = time.time()
     try:
         for entry in loaded:
-            run.worst = max(run.worst, run.check(entry))
+            run.worst = worst_of([run.worst, run.check(entry)])
     finally:
         session.close()
     wall = time.time() - started
