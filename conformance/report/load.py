@@ -12,9 +12,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from conformance.vocabulary import Status
+from conformance.verdict.case import Case, CaseFormatError
 
-CASE_FIELDS = ("feature", "test", "probe", "status")
 # added by the report itself: dropped when a results.json is re-read (those in KEPT_FIELDS are also written to it)
 DERIVED_FIELDS = ("id", "minimal", "shown", "scene_file", "scene_text", "c_source", "replay", "page", "heatmap",
                   "pixels_js", "rule_numbers", "show_rule", "problem", "worst_values", "has_limit", "has_predicted")
@@ -47,20 +46,14 @@ class RunData:
 
 
 def _check_case(record: Any, where: str) -> None:
-    if not isinstance(record, dict):
-        raise ReportInputError(f"{where}: not a litmus results record (a JSON object was expected)")
-    if record.get("type") in ("run", "report_rewrites", "test", "trace"):
+    """A record of a kind the report reads: a run, test, trace or rewrite record, or a case that
+    ``Case.from_json`` reads; ReportInputError naming ``where`` otherwise."""
+    if isinstance(record, dict) and record.get("type") in ("run", "report_rewrites", "test", "trace"):
         return
-    missing = [k for k in CASE_FIELDS if k not in record]
-    if record.get("type") != "case" or missing:
-        raise ReportInputError(f"{where}: not a litmus case record (type {record.get('type')!r}; "
-                               f"missing {', '.join(missing) or 'nothing'}; expected type 'case' with "
-                               f"{', '.join(CASE_FIELDS)})")
     try:
-        Status.from_label(str(record["status"]))
-    except KeyError:
-        raise ReportInputError(f"{where}: status {record['status']!r} is not one of "
-                               f"{', '.join(s.label for s in Status)}") from None
+        Case.from_json(record)
+    except CaseFormatError as exc:
+        raise ReportInputError(f"{where}: {exc}") from None
 
 
 def _read_jsonl(path: Path, data: RunData) -> None:

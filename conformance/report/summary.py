@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from conformance.verdict.case import parse_status, worst_of
 from conformance.vocabulary import PIXEL_COUNT_FRACTION, Status
 from conformance.vocabulary import TOLERANCE_FLOOR as FLOOR
 
@@ -17,7 +18,8 @@ KNOWN = Status.KNOWN.label
 
 
 def status_of(case: dict[str, Any]) -> Status:
-    return Status.from_label(case["status"])
+    """A stored case's verdict (its record's status label, checked when the run was loaded)."""
+    return parse_status(case["status"])
 
 
 def distinct(cases: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -76,8 +78,7 @@ def matrix(cases: list[dict[str, Any]]) -> dict[str, dict[str, dict[str, Any]]]:
             cell["worst"] = ratio
         if c["status"] == KNOWN and c.get("model_worst_ratio") is not None:  # a known case's distance from its model
             cell["model_worst"] = max(cell["model_worst"] or 0.0, c["model_worst_ratio"])
-        if status_of(c) > Status.from_label(cell["status"]):
-            cell["status"] = c["status"]
+        cell["status"] = worst_of([parse_status(cell["status"]), status_of(c)]).label
     return dict(cells)
 
 
@@ -278,7 +279,7 @@ def outcomes(cases: list[dict[str, Any]]) -> dict[tuple[str, str, str], dict[str
         if c["status"] == KNOWN:
             o["known"] = sorted({*o["known"], *(c.get("known") or [])})
         if status_of(c) > o["status"] or o["case"] is None:
-            o["status"] = max(o["status"], status_of(c))
+            o["status"] = worst_of([o["status"], status_of(c)])
             o["case"] = c
         if c["status"] in ("pass", "fail", "ambiguous"):
             o["worst"] = max(o["worst"], c.get("worst_ratio") or 0.0)

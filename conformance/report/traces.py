@@ -15,6 +15,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from conformance.verdict.case import parse_status, worst_of
 from conformance.vocabulary import Status
 
 NOT_JUDGED = "not-judged"
@@ -22,7 +23,7 @@ UNSUPPORTED = Status.UNSUPPORTED.label  # a trace's verdict leaves out frames wh
 
 
 def _worst(cases: list[dict[str, Any]]) -> str:
-    return max((Status.from_label(c["status"]) for c in cases), default=Status.PASS).label
+    return worst_of(parse_status(c["status"]) for c in cases).label
 
 
 def _linked(case: dict[str, Any]) -> bool:
