@@ -57,6 +57,9 @@ def add_subcommand(subparsers: Any) -> None:
     p.add_argument("--timeout", type=positive_seconds, default=60.0,
                    help="seconds per scene before a hang is a verdict (more than 0; default 60)")
     p.add_argument("--c", action="store_true", help="also print the probe's GL calls as C")
+    from conformance.commands.expectation_options import add_expectation_choice
+
+    add_expectation_choice(p)
     p.set_defaults(func=_cmd_probe)
 
 
@@ -87,7 +90,6 @@ def _cmd_backends(args: argparse.Namespace) -> int:
 
 
 def _cmd_probe(args: argparse.Namespace) -> int:
-    from conformance.backends.isolation.worker import checked_results
     from conformance.backends.probes import feedback_calls, image_calls, image_size, point_calls
     from conformance.backends.software.oracle import OracleBackend
     from conformance.commands.json_out import write_json
@@ -95,6 +97,7 @@ def _cmd_probe(args: argparse.Namespace) -> int:
     from conformance.glcalls import to_c
     from conformance.vocabulary import Status
     from oracle.calls import CallStream
+    from oracle.gl_ranges import gl_range_problems
 
     scene = load_input_file(args.scene, gl_ranges=False)  # a gl_errors case is out of GL's ranges on purpose
     if isinstance(scene, CallStream):
@@ -106,19 +109,33 @@ def _cmd_probe(args: argparse.Namespace) -> int:
             print(f"litmus probe: the image would be {width} x {height} pixels (the scene's viewport): at most "
                   f"{MAX_IMAGE_SIDE} on a side; pass --size W H", file=sys.stderr)
             return 2
-    backend = _open(args)
-    if backend is None:
+    opened = _session(args)
+    if opened is None:
         return 2
+    session, guarded = opened
     opts = {"size": size} if args.probe == "image" else {}
+    known: tuple[str, ...] = ()
+    sent = scene
     try:
-        result = _run_one(backend, args.probe, scene, opts, checked_results)
+        if gl_range_problems(scene):  # sent as it is: GL must reject the calls out of its ranges
+            result = session.run_probe(args.probe, scene, **opts)
+            verdict, why = out_of_range_verdict(scene, args.probe, result)
+        else:
+            judgement, result, sent = session.scene_verdict(scene, args.probe, **opts)
+            verdict, why, known = judgement.status, _words(judgement), judgement.known
+    except Exception as exc:  # a result of the wrong shape: the judge's own checks did not catch it
+        result = guarded.last or _nothing_sent(args.probe, "")
+        verdict, why = Status.FAIL, f"the backend's result cannot be judged: {type(exc).__name__}: {str(exc)[:300]}"
     finally:
-        backend.close()
-    expected = run_probe(OracleBackend(), args.probe, [scene], **opts)[0]
-    verdict, why = probe_verdict(scene, args.probe, result, expected)
+        session.close()
+    if result is None:  # the backend's API cannot run this probe on this scene: nothing was sent
+        result = _nothing_sent(args.probe, why)
+    expected = run_probe(OracleBackend(), args.probe, [sent], **opts)[0]
 
     out: dict[str, Any] = {"backend": args.backend, "probe": args.probe, "status": result.status,
                            "verdict": verdict.label, "detail": why or result.detail, "gl_errors": result.gl_errors}
+    if known:
+        out["known"] = list(known)
     if args.probe == "image":
         out["image"], out["oracle"] = result.image, expected.image
     else:
@@ -130,93 +147,126 @@ def _cmd_probe(args: argparse.Namespace) -> int:
         out["oracle_gl_errors"] = expected.gl_errors
     out["state"] = result.state
     if args.c:
-        calls = {"feedback": lambda: feedback_calls(scene)[0], "point": lambda: point_calls(scene),
-                 "image": lambda: image_calls(scene, size)}[args.probe]()
+        calls = {"feedback": lambda: feedback_calls(sent)[0], "point": lambda: point_calls(sent),
+                 "image": lambda: image_calls(sent, size)}[args.probe]()
         out["c"] = to_c(calls, f"litmus_{args.probe}_probe")
     write_json(sys.stdout, out)
     return 0 if verdict < Status.FAIL else 1
 
 
-def _open(args: argparse.Namespace) -> Any:
-    """The backend, or None after saying why it cannot start (exit 2)."""
-    from conformance.backends import BackendUnavailable, open_backend
+class _Guarded:
+    """A backend as ``litmus probe`` runs it: whatever a probe method returns other than one ProbeResult per item
+    (no list, [], not a ProbeResult), or raises, becomes an "error" result that says what came back, as the worker
+    makes of a backend in it; ``last``: the last result a probe method gave."""
 
+    def __init__(self, backend: Any):
+        self._backend = backend
+        self.last: Any = None
+
+    def __getattr__(self, name: str) -> Any:
+        from conformance.backends.base import PROBE_METHODS, ProbeResult
+        from conformance.backends.isolation.worker import checked_results
+
+        method = getattr(self._backend, name)
+        probe = next((p for p, m in PROBE_METHODS.items() if m == name), None)
+        if probe is None or not callable(method):
+            return method
+
+        def guarded(items: list[Any], **opts: Any) -> list[Any]:
+            try:
+                results = checked_results(self._backend.name, probe, method(items, **opts), len(items))
+            except Exception as exc:  # an in-process backend's own failure is a verdict, as in the worker
+                results = [ProbeResult("error", probe, detail=f"{type(exc).__name__}: {str(exc)[:500]}")
+                           for _ in items]
+            self.last = results[-1] if results else None
+            return results
+
+        return guarded
+
+
+def _session(args: argparse.Namespace) -> tuple[Any, _Guarded] | None:
+    """The suite's Session on the backend (in this process, guarded) with the expectations ``litmus run`` would
+    use (the built-in file for the backend's name, or as the options say), or None after saying why it cannot
+    start (exit 2)."""
+    from conformance.backends import BackendUnavailable, open_backend
+    from conformance.commands.expectation_options import expectations_of_args
+    from conformance.harness import Session
+
+    expectations, problem = expectations_of_args(args)
+    if expectations is None:
+        print(f"litmus probe: {problem}", file=sys.stderr)
+        return None
     try:
-        return open_backend(args.backend, timeout_s=args.timeout)
+        backend = open_backend(args.backend, timeout_s=args.timeout)
     except (BackendUnavailable, ValueError) as exc:
         print(f"litmus: {exc}", file=sys.stderr)
         return None
+    guarded = _Guarded(backend)
+    return Session(args.backend, PROBES, None, expectations=expectations, backend=guarded), guarded
 
 
-def _run_one(backend: Any, probe: str, item: Any, opts: dict[str, Any], checked: Any) -> Any:
-    """The backend's one result for ``item``; whatever else it returns (no list, [], not a ProbeResult, an
-    exception) becomes an "error" result that says what came back."""
+def _nothing_sent(probe: str, why: str) -> Any:
     from conformance.backends.base import ProbeResult
 
-    try:
-        return checked(backend.name, probe, run_probe(backend, probe, [item], **opts), 1)[0]
-    except Exception as exc:  # an in-process backend's own failure is a verdict, as in the worker
-        return ProbeResult("error", probe, detail=f"{type(exc).__name__}: {str(exc)[:500]}")
+    return ProbeResult("unsupported", probe, detail=why)
 
 
-def probe_verdict(scene: Any, probe: str, result: Any, expected: Any) -> tuple[Any, str]:
-    """The verdict ``litmus run`` gives this result (conformance.verdict.scene), and what is wrong, if anything.
+def _words(judgement: Any) -> str:
+    """What is wrong with a case, if anything: the judgement's own detail, else the count beyond the tolerance."""
+    from conformance.vocabulary import Status
 
-    A scene outside GL's ranges (the gl_errors feature's) must raise exactly the errors GL 2.1 requires (the
-    oracle's, which emulates them) and then light as the scene with those calls rejected.
-    """
+    if judgement.detail or judgement.status < Status.FAIL:
+        return judgement.detail
+    return (f"{judgement.failed} of {judgement.vertices} values beyond the tolerance (worst error / tolerance "
+            f"{judgement.worst_ratio:.4g})")
+
+
+def out_of_range_verdict(scene: Any, probe: str, result: Any) -> tuple[Any, str]:
+    """The verdict on a scene outside GL's ranges (the gl_errors feature's), and what is wrong, if anything: it
+    must raise exactly the errors GL 2.1 requires (the oracle's, which emulates them) and then light as the
+    scene with those calls rejected, judged as ``litmus run`` judges a scene."""
     from dataclasses import replace
 
     from conformance.backends.probes import feedback_calls, image_calls, point_calls
-    from conformance.backends.software.oracle import emulate_errors
-    from conformance.verdict.scene import judge_image, judge_vertices
+    from conformance.backends.software.oracle import OracleBackend, emulate_errors
+    from conformance.verdict.check import check_scene
     from conformance.vocabulary import Status
-    from oracle.gl_ranges import gl_range_problems
 
-    try:
-        judged = scene
-        if gl_range_problems(scene):
-            want = sorted((e.get("error"), e.get("call")) for e in expected.gl_errors)
-            got = sorted((e.get("error"), e.get("call")) for e in result.gl_errors)
-            if result.status in ("ok", "gl-error") and got != want:
-                return Status.FAIL, f"GL errors {got or 'none'}; GL 2.1 requires {want or 'none'}"
-            calls = {"feedback": lambda: feedback_calls(scene)[0], "point": lambda: point_calls(scene),
-                     "image": lambda: image_calls(scene, None)}[probe]()
-            judged = emulate_errors(scene, calls)[0]
-            if result.status == "gl-error":
-                result = replace(result, status="ok")
-        judgement = judge_image(judged, result) if probe == "image" else judge_vertices(judged, result)
-    except Exception as exc:  # a result of the wrong shape: the judge's own checks did not catch it
-        return Status.FAIL, f"the backend's result cannot be judged: {type(exc).__name__}: {str(exc)[:300]}"
-    return judgement.status, judgement.detail or ("" if judgement.status < Status.FAIL else
-                                                  f"{judgement.failed} of {judgement.vertices} values beyond the "
-                                                  f"tolerance (worst error / tolerance {judgement.worst_ratio:.4g})")
+    expected = run_probe(OracleBackend(), probe, [scene])[0]
+    want = sorted((e.get("error"), e.get("call")) for e in expected.gl_errors)
+    got = sorted((e.get("error"), e.get("call")) for e in result.gl_errors)
+    if result.status in ("ok", "gl-error") and got != want:
+        return Status.FAIL, f"GL errors {got or 'none'}; GL 2.1 requires {want or 'none'}"
+    calls = {"feedback": lambda: feedback_calls(scene)[0], "point": lambda: point_calls(scene),
+             "image": lambda: image_calls(scene, None)}[probe]()
+    judged = emulate_errors(scene, calls)[0]
+    if result.status == "gl-error":
+        result = replace(result, status="ok")
+    judgement = check_scene(judged, result)
+    return judgement.status, _words(judgement)
 
 
 def _probe_stream(stream: Any, args: argparse.Namespace) -> int:
-    """The calls probe on the backend, judged against the oracle's state machine (exit 1 on a failure)."""
-    from conformance.backends.isolation.worker import checked_results
+    """The calls probe on the backend, judged as ``litmus run`` judges a stream (the state machine with the
+    backend's limits, the same expectations): exit 1 on a failure."""
     from conformance.commands.json_out import write_json
-    from conformance.harness import stream_image_size
-    from conformance.verdict.stream import judge_stream
     from conformance.vocabulary import STREAM_PROBE, Status
     from oracle.calls import to_c
-    from oracle.glstate import execute
 
-    execution = execute(stream)
-    backend = _open(args)
-    if backend is None:
+    opened = _session(args)
+    if opened is None:
         return 2
-    size = tuple(args.size) if args.size else stream_image_size(execution)
+    session, _ = opened
     try:
-        result = _run_one(backend, STREAM_PROBE, stream, {"size": size}, checked_results)
+        judgement, result = session.stream_verdict(stream, size=tuple(args.size) if args.size else None)
     finally:
-        backend.close()
-    judgement = judge_stream(stream, execution, result)
+        session.close()
+    if result is None:
+        result = _nothing_sent(STREAM_PROBE, judgement.detail)
     out: dict[str, Any] = {"backend": args.backend, "probe": STREAM_PROBE, "status": result.status,
                            "verdict": judgement.status.label, "detail": judgement.detail,
                            **{k: v for k, v in judgement.as_dict().items() if k in ("draws", "queries", "errors",
-                                                                                     "problems", "pixels")},
+                                                                                     "problems", "pixels", "known")},
                            "gl_errors": result.gl_errors}
     if args.c:
         out["c"] = to_c(stream)

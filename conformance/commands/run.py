@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from conformance.commands.backends import positive_seconds
+from conformance.commands.expectation_options import add_expectation_arguments, expectations_of_args
 from conformance.versions import package_version
 from conformance.vocabulary import DEFAULT_BACKEND, FEATURES, PROBES, PROFILES
 
@@ -53,28 +54,6 @@ def _positive_count(text: str) -> int:
     if not text.isdigit() or int(text) == 0:
         raise argparse.ArgumentTypeError(f"{text!r}: a whole number, more than 0")
     return int(text)
-
-
-def add_expectation_arguments(p: argparse.ArgumentParser) -> None:
-    """--expectations FILE, --no-expectations, --allow-fixed (litmus run and litmus fixtures check)."""
-    group = p.add_mutually_exclusive_group()
-    group.add_argument("--expectations", default=None, metavar="FILE",
-                       help="known deviations to recognise, for any backend (default: the built-in file for the "
-                       "backend's name; format: docs/expectations.md)")
-    group.add_argument("--no-expectations", action="store_true",
-                       help="recognise no known deviation: the raw view, every deviation a failure")
-    p.add_argument("--allow-fixed", action="store_true",
-                   help="a known deviation whose minimal scene now passes is reported as fixed, not a failure")
-
-
-def expectations_of_args(args: argparse.Namespace) -> tuple[Any, str]:
-    """(the Expectations the options choose, "") or (None, the usage error for a file that cannot be used)."""
-    from conformance.expectations import ExpectationsError, choose_expectations
-
-    try:
-        return choose_expectations(args.backend, args.expectations, args.no_expectations), ""
-    except ExpectationsError as exc:
-        return None, f"--expectations: {exc}"
 
 
 def _unknown_features(names: list[str]) -> str:

@@ -39,7 +39,7 @@ def add_subcommand(sub: Any) -> None:
 
 
 def trace_command(args: argparse.Namespace) -> int:
-    from conformance.commands.run import expectations_of_args
+    from conformance.commands.expectation_options import expectations_of_args
     from conformance.trace.check import check_traces
 
     expectations, problem = expectations_of_args(args)
