@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import json
 import os
+import shlex
 import shutil
 import time
 from pathlib import Path
@@ -120,9 +121,24 @@ def _copy_inputs(data: RunData, out: Path) -> None:
         shutil.copy2(data.base / "run.json", out / "run.json")
 
 
+def replay_options(data: RunData) -> str:
+    """What a replay command adds so ``litmus probe`` recognises the known deviations the run did: nothing for the
+    backend's built-in ones (the probe's default too), else ``--expectations FILE`` or ``--no-expectations``."""
+    recorded = data.meta.get("expectations")
+    if not isinstance(recorded, dict):
+        return ""
+    from conformance.expectations import builtin_source, load_expectations
+
+    source = str(recorded.get("source") or "")
+    if source:
+        return "" if source == builtin_source(data.backend) else f" --expectations {shlex.quote(source)}"
+    return " --no-expectations" if load_expectations(data.backend)["deviations"] else ""
+
+
 def _prepare_cases(data: RunData, out: Path, backend: str) -> dict[str, list[dict[str, Any]]]:
     """Ids, minimal flags, scene files for every non-passing case; full detail for those shown."""
     cases = data.cases
+    options = replay_options(data)
     for k, c in enumerate(cases):
         c["id"] = f"case-{k}"
         c["page"] = f"features/{c['feature']}.html#{c['id']}"
@@ -134,12 +150,12 @@ def _prepare_cases(data: RunData, out: Path, backend: str) -> dict[str, list[dic
             if "scene" in c:
                 c["scene_file"] = f"scenes/{c['id']}.json"
                 _write_if_changed(out / c["scene_file"], json_text(c["scene"]))
-                c["replay"] = (f"litmus probe --backend {c.get('backend') or backend} --probe "
+                c["replay"] = (f"litmus probe --backend {c.get('backend') or backend}{options} --probe "
                                f"{'point' if c['probe'] == 'state' else c['probe']} {out / c['scene_file']}")
             if "stream" in c:
                 c["scene_file"] = f"streams/{c['id']}.json"
                 _write_if_changed(out / c["scene_file"], json_text(c["stream"]))
-                c["replay"] = f"litmus probe --backend {c.get('backend') or backend} {out / c['scene_file']}"
+                c["replay"] = f"litmus probe --backend {c.get('backend') or backend}{options} {out / c['scene_file']}"
             if rank >= MAX_FAILURES_SHOWN:
                 continue
             c["shown"] = True
