@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from conformance.backends.stream_feedback import error_read_points
+from conformance.verdict.case import worst_of
 from conformance.verdict.scene import (
     PIXEL_RULE,
     Judgement,
@@ -280,9 +281,7 @@ def judge_stream(stream: CallStream, execution: Execution, result: Any, second_l
     statuses = [j.status for j in judged] + ([Status.FAIL] if out.problems else [])
     if out.pixels is not None and out.pixels.status >= Status.FAIL:
         statuses.append(out.pixels.status)
-    worst = max(statuses, default=Status.PASS)
-    if worst < Status.FAIL and (known_errors or any(j.status == Status.KNOWN for j in judged)):
-        worst = Status.KNOWN
+    worst = worst_of(statuses, known=bool(known_errors))  # a known draw is KNOWN in the order already
     failing = [j for j in judged if j.status >= Status.FAIL] or [j for j in judged if j.status == Status.KNOWN]
     out.status = worst
     out.vertices = sum(j.vertices for j in judged)

@@ -24,9 +24,10 @@ from oracle.glstate.machine import (
     StreamLimitError,
     check_limits,
     execute,
+    executed_calls,
     shade_draw,
 )
 from oracle.glstate.variant import DrawVariant
 
 __all__ = ["MAX_EXECUTED_CALLS", "MAX_LIST_NESTING", "MAX_STREAM_CALLS", "Draw", "DrawVariant", "Execution",
-           "Machine", "StreamLimitError", "check_limits", "execute", "shade_draw"]
+           "Machine", "StreamLimitError", "check_limits", "execute", "executed_calls", "shade_draw"]
