@@ -9,15 +9,15 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
-from conformance.expectations import parse_expectations
-from conformance.glcalls import gl_calls, to_stream
 
+from conformance.deviations.expectations import parse_expectations
 from conformance.harness import Check, Session
 from conformance.verdict.case import Case, CaseFormatError, worst_of
 from conformance.verdict.scene import Judgement
 from conformance.vocabulary import PROBES, Status
 from oracle.examples import lecture_scenes
 from oracle.scene import Light, Material, Materials, Scene, Vertices
+from oracle.scene_calls import scene_stream
 from tests.broken_backends import AttenuatedEmission
 
 MASKED_TEST = "test_masked"
@@ -59,7 +59,7 @@ def records(tmp_path_factory: pytest.TempPathFactory) -> list[str]:
         Check(session, "emission", MASKED_TEST).check(attenuated(scenes["lit_sphere"]))  # known: coarse
         with pytest.raises(AssertionError):
             Check(session, "call_order", "test_stream").check_stream(
-                to_stream(gl_calls(attenuated(big))))
+                scene_stream(attenuated(big)))
         Check(session, "vertex_w", "test_unsupported").unsupported_feature("the API lacks it")
     finally:
         session.close()

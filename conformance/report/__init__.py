@@ -128,7 +128,7 @@ def replay_options(data: RunData) -> str:
     recorded = data.meta.get("expectations")
     if not isinstance(recorded, dict):
         return ""
-    from conformance.expectations import builtin_source, load_expectations
+    from conformance.deviations.expectations import builtin_source, load_expectations
 
     source = str(recorded.get("source") or "")
     if source:
