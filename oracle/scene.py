@@ -403,6 +403,6 @@ def structure_problems(scene: Scene) -> list[Problem]:
 
 
 def colour_array_sent(scene: Scene) -> bool:
-    """Whether GL's calls send per-vertex colours (conformance/glcalls.py): where they are not all white, or after
+    """Whether GL's calls send per-vertex colours (oracle/scene_calls.py): where they are not all white, or after
     colour-material stages. Without them the colour is constant, and colour material reads the material state."""
     return bool(scene.color_material.history) or not np.all(scene.vertices.color == DEFAULT_COLOR)

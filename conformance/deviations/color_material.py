@@ -136,7 +136,7 @@ def mesa_color_material(material: Mapping[Key, Color], pending: Mapping[Key, Col
     ``material``: every (face, property)'s value before the stages, ``pending``: those set by a glMaterial call
     (still buffered in vbo), ``shininess_calls``: the values of the glMaterialf(GL_SHININESS) calls emitted,
     ``stages``: (face, mode, colour) in order, ``final``: the last glColorMaterial's (face, mode), with
-    GL_COLOR_MATERIAL enabled. The call order is conformance/glcalls.py's: glColorMaterial(stage 0), glEnable,
+    GL_COLOR_MATERIAL enabled. The call order is oracle/scene_calls.py's: glColorMaterial(stage 0), glEnable,
     glColor(stage 0), then per later stage glColorMaterial and glColor, then glColorMaterial(final); with no
     stages glColorMaterial(final), then glEnable. Values are rounded to float32 (what GL stores and compares).
     """
@@ -165,8 +165,8 @@ def held_material(scene: Scene, face: str) -> Material:
 def _mesa_material(scene: Scene) -> dict[Key, Color]:
     """Every face's colours after the history's calls as Mesa runs them (``mesa_color_material``).
 
-    glcalls emits a glMaterial call for each property that differs from GL's default on some face, so those
-    are the values buffered when the stages start.
+    oracle/scene_calls.py emits a glMaterial call for each property that differs from GL's default on some face, so
+    those are the values buffered when the stages start.
     """
     default = Material()
     faces = {f: getattr(scene.material, f) for f in ("front", "back")}
