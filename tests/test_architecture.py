@@ -235,12 +235,6 @@ def test_the_private_name_rule_sees_a_reach(tmp_path):
 # GL's numbers have one home, oracle/gl_spec.py: the enums, the error codes and names, table 2.10's defaults
 
 GL_SPEC = ROOT / "oracle" / "gl_spec.py"
-# modules that keep a second home until the change that rewrites them lands (each entry must still hold one,
-# so the list can only shrink): the scene translation's own enum table, the ES 1.1 executor's framebuffer and
-# string enums, the desktop stream executor's table of the defaults it resets
-SECOND_HOMES = {
-    "conformance/backends/desktop/stream_run.py": "default",
-}
 # table 2.10's values no other number of GL's lighting state has: a tuple of them outside gl_spec.py is a copy
 DISTINCT_DEFAULTS = ("MATERIAL_AMBIENT", "MATERIAL_DIFFUSE", "LIGHT_MODEL_AMBIENT")
 
@@ -324,11 +318,7 @@ def test_gl_numbers_have_one_home():
     """No module but oracle/gl_spec.py writes a GL enum as a number, pairs GL names with numbers in a table of
     its own, or copies table 2.10's defaults: they take them from gl_spec by name."""
     found = _second_homes()
-    extra = {rel: kinds for rel, kinds in found.items()
-             if rel not in SECOND_HOMES or set(kinds) - {SECOND_HOMES[rel]}}
-    assert not extra, f"GL numbers outside oracle/gl_spec.py (name them from it): {extra}"
-    gone = sorted(set(SECOND_HOMES) - set(found))
-    assert not gone, f"{gone} no longer hold a second home: take them out of SECOND_HOMES"
+    assert not found, f"GL numbers outside oracle/gl_spec.py (name them from it): {found}"
 
 
 def test_the_scan_finds_a_second_home(tmp_path):

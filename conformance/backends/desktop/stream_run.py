@@ -48,6 +48,7 @@ from conformance.backends.stream_feedback import (
     tag_rows,
 )
 from conformance.vocabulary import STREAM_PROBE
+from oracle import gl_spec as spec
 from oracle.calls import SIGNATURES, Call, CallStream, enum_value, point_loop_at
 from oracle.scene import Scene
 
@@ -533,19 +534,19 @@ _GLOBAL_STATE = (  # pname, GL 2.1's initial value (tables 6.5 to 6.38), as glGe
     ("GL_CULL_FACE_MODE", (GL.GL_BACK,)), ("GL_FRONT_FACE", (GL.GL_CCW,)), ("GL_POLYGON_MODE", (GL.GL_FILL,) * 2),
     ("GL_COLOR_MATERIAL_FACE", (GL.GL_FRONT_AND_BACK,)),
     ("GL_COLOR_MATERIAL_PARAMETER", (GL.GL_AMBIENT_AND_DIFFUSE,)),
-    ("GL_LIGHT_MODEL_AMBIENT", (0.2, 0.2, 0.2, 1.0)), ("GL_LIGHT_MODEL_LOCAL_VIEWER", (0,)),
+    ("GL_LIGHT_MODEL_AMBIENT", spec.LIGHT_MODEL_AMBIENT), ("GL_LIGHT_MODEL_LOCAL_VIEWER", (0,)),
     ("GL_LIGHT_MODEL_TWO_SIDE", (0,)), ("GL_LIGHT_MODEL_COLOR_CONTROL", (GL.GL_SINGLE_COLOR,)),
     ("GL_ACTIVE_TEXTURE", (GL.GL_TEXTURE0,)), ("GL_CLIENT_ACTIVE_TEXTURE", (GL.GL_TEXTURE0,)),
-    ("GL_CURRENT_PROGRAM", (0,)), ("GL_CURRENT_COLOR", (1.0, 1.0, 1.0, 1.0)),
-    ("GL_CURRENT_SECONDARY_COLOR", (0.0, 0.0, 0.0, 1.0)), ("GL_CURRENT_NORMAL", (0.0, 0.0, 1.0)),
+    ("GL_CURRENT_PROGRAM", (0,)), ("GL_CURRENT_COLOR", spec.CURRENT_COLOR),
+    ("GL_CURRENT_SECONDARY_COLOR", (0.0, 0.0, 0.0, 1.0)), ("GL_CURRENT_NORMAL", spec.CURRENT_NORMAL),
     ("GL_CURRENT_FOG_COORD", (0.0,)), ("GL_CURRENT_INDEX", (1.0,)), ("GL_EDGE_FLAG", (1,)),
 )
 _UNIT_STATE = (("GL_CURRENT_TEXTURE_COORDS", (0.0, 0.0, 0.0, 1.0)), ("GL_TEXTURE_STACK_DEPTH", (1,)),
                ("GL_TEXTURE_MATRIX", _IDENTITY))
 """Per texture unit (glActiveTexture)."""
-MATERIAL_DEFAULTS = (("GL_AMBIENT", (0.2, 0.2, 0.2, 1.0)), ("GL_DIFFUSE", (0.8, 0.8, 0.8, 1.0)),
-                     ("GL_SPECULAR", (0.0, 0.0, 0.0, 1.0)), ("GL_EMISSION", (0.0, 0.0, 0.0, 1.0)),
-                     ("GL_SHININESS", (0.0,)), ("GL_COLOR_INDEXES", (0.0, 1.0, 1.0)))
+MATERIAL_DEFAULTS = (("GL_AMBIENT", spec.MATERIAL_AMBIENT), ("GL_DIFFUSE", spec.MATERIAL_DIFFUSE),
+                     ("GL_SPECULAR", spec.MATERIAL_SPECULAR), ("GL_EMISSION", spec.MATERIAL_EMISSION),
+                     ("GL_SHININESS", (spec.MATERIAL_SHININESS,)), ("GL_COLOR_INDEXES", spec.MATERIAL_COLOR_INDEXES))
 """GL 2.1's initial material, the same for both faces (table 6.11)."""
 _CAPS_OFF = ("GL_LIGHTING", "GL_COLOR_MATERIAL", "GL_NORMALIZE", "GL_RESCALE_NORMAL", "GL_CULL_FACE", "GL_FOG",
              "GL_COLOR_SUM", "GL_BLEND", "GL_ALPHA_TEST", "GL_DEPTH_TEST", "GL_STENCIL_TEST", "GL_SCISSOR_TEST",
@@ -813,7 +814,7 @@ def reset_state(backend: Any) -> None:
         for pname, value in light_defaults(i):
             GL_1_0.glLightfv(GL.GL_LIGHT0 + i, _e(pname), np.asarray(value, np.float32).ctypes.data_as(
                 ctypes.c_void_p))
-    GL_1_0.glLightModelfv(GL.GL_LIGHT_MODEL_AMBIENT, np.asarray((0.2, 0.2, 0.2, 1.0), np.float32).ctypes.data_as(
+    GL_1_0.glLightModelfv(GL.GL_LIGHT_MODEL_AMBIENT, np.asarray(spec.LIGHT_MODEL_AMBIENT, np.float32).ctypes.data_as(
         ctypes.c_void_p))
     GL_1_0.glLightModeli(GL.GL_LIGHT_MODEL_LOCAL_VIEWER, 0)
     GL_1_0.glLightModeli(GL.GL_LIGHT_MODEL_TWO_SIDE, 0)
