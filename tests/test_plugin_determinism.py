@@ -38,3 +38,23 @@ def test_hypothesis_constants_are_frozen_after_collection(tmp_path: Path) -> Non
     assert not _sees_lazy_literal("freeze", tmp_path)
     # ...and holds only the scene domain's literals, whatever else was loaded before
     assert not _sees_lazy_literal("loaded-then-freeze", tmp_path)
+
+
+RUN_AFTER_IMPORT = textwrap.dedent("""
+    import sys
+    from hypothesis import settings
+    settings.load_profile("default")  # no health check suppressed, as where litmus fixtures reads the examples
+    import conformance.suite.test_two_sided  # decorated now: its settings are the default profile's
+    from conformance.commands import main
+    sys.exit(main(["run", "--backend", "oracle", "--profile", "dev", "--features", "two_sided", "--report",
+                   sys.argv[1], "-n", "0"]))
+""")
+
+
+def test_a_run_imports_the_suite_afresh_under_its_own_profile(tmp_path: Path) -> None:
+    # a suite module already imported under other settings (litmus fixtures, an earlier run in process) would
+    # keep them: hypothesis's function-scoped-fixture health check would fail every test that takes `litmus`
+    out = subprocess.run([sys.executable, "-c", RUN_AFTER_IMPORT, str(tmp_path / "r")], capture_output=True,
+                         text=True, timeout=300)
+    assert out.returncode == 0, (out.stdout + out.stderr)[-2000:]
+    assert "4 tests passed, 0 failed" in out.stdout

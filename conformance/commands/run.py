@@ -56,6 +56,14 @@ def _positive_count(text: str) -> int:
     return int(text)
 
 
+def forget_suite_modules() -> None:
+    """Drop the suite's test modules an earlier run in this process imported (litmus fixtures reads their
+    examples, the tests of litmus run it in process): hypothesis takes a test's settings from the profile current
+    when its module is imported, so pytest must import them afresh under this run's profile."""
+    for name in [m for m in sys.modules if m.startswith("conformance.suite.")]:
+        del sys.modules[name]
+
+
 def _unknown_features(names: list[str]) -> str:
     """The usage error for names that are no feature, or "" when every name is one."""
     unknown = [f for f in names if f not in FEATURES]
@@ -210,6 +218,7 @@ def run_command(args: argparse.Namespace) -> int:
     code: Any = None
     autoload = os.environ.get(NO_AUTOLOAD)
     os.environ[NO_AUTOLOAD] = "1"  # for this process and the xdist workers it starts
+    forget_suite_modules()
     try:
         code = pytest.main(pytest_args)
     finally:
