@@ -187,16 +187,40 @@ def traced(program: str, tmp_path: Path, *extra: str) -> tuple[subprocess.Comple
               "program that runs to its end"),
     ("fails", "tracing fails: the program exited with status 3 (its last words: 'fails: no configuration file'); "
               "litmus judges only a program that ends with status 0"),
-    ("nodraw", "nothing to judge: its "),
 ])
-def test_a_program_that_crashes_fails_or_draws_nothing_is_exit_2_in_one_line(program: str, says: str,
-                                                                             tmp_path: Path) -> None:
+def test_a_program_that_crashes_or_fails_is_exit_2_in_one_line(program: str, says: str, tmp_path: Path) -> None:
     proc, before, report = traced(program, tmp_path)
     line = one_line_error(proc, HOSTILE / f"{program}.c")
     assert says in line
-    if program == "nodraw":  # a trace with no draw is never a pass
-        assert "make no draw" in line and "never a pass" in line
     assert contents(report) == before
+
+
+def test_a_program_that_draws_nothing_is_not_a_pass(tmp_path: Path) -> None:
+    proc, _, report = traced("nodraw", tmp_path)
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    (said,) = [ln for ln in proc.stderr.splitlines() if "nothing to judge" in ln]
+    assert "make no draw" in said and "never a pass" in said
+    assert "0 of 0 lit draws judged" in proc.stdout
+    assert (report / "index.html").is_file()
+
+
+def test_lit_draws_judged_are_counted_with_their_causes_and_min_judged_fails_partial_coverage(tmp_path: Path) -> None:
+    proc, _, report = traced("partial", tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr  # one lit draw judged: a pass, with the rest counted
+    assert "1 of 3 lit draws judged (not judged: glColor3ubv" in proc.stdout and ": 2 draws)" in proc.stdout
+    (trace,) = [json.loads(ln) for ln in (report / "results.jsonl").read_text().splitlines()
+                if json.loads(ln)["type"] == "trace"]
+    assert trace["coverage"]["lit"] == 3 and trace["coverage"]["judged"] == 1
+    assert list(trace["coverage"]["causes"].values()) == [2]
+    page = (report / "traces" / "partial.html").read_text()
+    assert 'data-lit="3" data-lit-judged="1"' in page
+    strict, _, _ = traced("partial", tmp_path / "strict", "--min-judged", "0.5")
+    assert strict.returncode == 1
+    assert "1 of 3 lit draws judged (33.3%), below --min-judged 0.5" in strict.stderr
+    bad, before, again = traced("partial", tmp_path / "bad", "--min-judged", "1.5")
+    assert bad.returncode == 2
+    assert bad.stderr.strip() == "litmus trace: --min-judged 1.5: must be a fraction from 0 to 1"
+    assert contents(again) == before
 
 
 def test_a_program_that_hangs_is_stopped_at_the_time_limit_with_its_x_server(tmp_path: Path) -> None:

@@ -30,6 +30,9 @@ def add_subcommand(sub: Any) -> None:
     p.add_argument("--trace-timeout", type=float, default=TIMEOUT_S, metavar="S",
                    help=f"seconds a .c program may run while it is traced before it is taken to hang and stopped, with "
                    f"its X server (default {TIMEOUT_S:g})")
+    p.add_argument("--min-judged", type=float, default=0.0, metavar="FRACTION",
+                   help="fail (exit 1) when fewer than this fraction of the traces' lit draws are judged (0 to 1; "
+                   "default 0: a trace with no lit draw judged fails all the same)")
     group = p.add_mutually_exclusive_group()
     group.add_argument("--expectations", default=None, metavar="FILE",
                        help="known deviations to recognise (default: the built-in file for the backend's name)")
@@ -45,6 +48,8 @@ def trace_command(args: argparse.Namespace) -> int:
     expectations, problem = expectations_of_args(args)
     if not problem and not 0 < args.trace_timeout <= MAX_TRACE_TIMEOUT_S:  # also refuses nan
         problem = f"--trace-timeout {args.trace_timeout:g}: must be more than 0 and at most {MAX_TRACE_TIMEOUT_S:g} s"
+    if not problem and not 0.0 <= args.min_judged <= 1.0:  # also refuses nan
+        problem = f"--min-judged {args.min_judged:g}: must be a fraction from 0 to 1"
     if problem:
         print(f"litmus trace: {problem}", file=sys.stderr)
         return 2
@@ -53,4 +58,4 @@ def trace_command(args: argparse.Namespace) -> int:
     command = ["litmus", "trace", *sys.argv[2:]] if sys.argv[1:2] == ["trace"] else ["litmus", "trace", *args.inputs]
     return check_traces([Path(p) for p in args.inputs], args.backend, report, judge_frames=not args.no_frames,
                         expectations=expectations, command=" ".join(shlex.quote(c) for c in command),
-                        trace_timeout=args.trace_timeout)
+                        trace_timeout=args.trace_timeout, min_judged=args.min_judged)

@@ -33,6 +33,7 @@ from conformance.deviations.expectations import NONE as NO_EXPECTATIONS
 from conformance.deviations.expectations import Expectations
 from conformance.harness import Check, Session
 from conformance.trace import dump, frames
+from conformance.trace.coverage import Coverage, combined, coverage
 from conformance.trace.draws import (
     FrameDraws,
     cited,
@@ -196,7 +197,8 @@ class TraceRun:
             return {}, f"no snapshot: {first}"
 
     def check(self, loaded: LoadedTrace) -> Status:
-        """Judge one trace (read by ``load``) and record it; the worst verdict of its cases (PASS for none)."""
+        """Judge one trace (read by ``load``) and record it; the worst verdict of its cases, FAIL where no lit draw
+        of it is judged (conformance.trace.coverage)."""
         item, per_frame, execution = loaded.item, loaded.per_frame, loaded.execution
         images, why_none = ({}, NO_FRAME_END) if loaded.whole_frame else self.snapshots(item)
         self.session.recorder.write(self.trace_record(item, per_frame, execution, images, why_none))
@@ -208,6 +210,8 @@ class TraceRun:
                 reason = why_none or ("" if png is not None else "glretrace gave no snapshot of this frame")
                 verdicts.append(self.record_frame(item.name, fd, png, reason))
         worst = worst_of(verdicts)
+        if coverage(per_frame).judged == 0:  # nothing judged is never a pass
+            worst = worst_of([worst, Status.FAIL])
         failed = worst >= Status.FAIL
         self.session.recorder.write({"type": "test", "nodeid": f"trace {item.name}", "feature": FEATURE,
                                      "outcome": "failed" if failed else "passed"})
@@ -235,7 +239,7 @@ class TraceRun:
                 "source": str(item.source) if item.source else None, "calls": len(last.calls) if last else 0,
                 "frames": out_frames, "unmodelled": unmodelled_counts(execution), "gl_errors": errors,
                 "pixel_source": PIXEL_SOURCE, "frames_judged": self.judge_frames,
-                "backend": self.session.backend_name}
+                "backend": self.session.backend_name, "coverage": coverage(per_frame).to_json()}
 
 
 @dataclass
@@ -247,13 +251,15 @@ class LoadedTrace:
     per_frame: list[FrameDraws]
     execution: Execution | None
     whole_frame: bool
+    nothing: str = ""  # why no draw of it can be judged ("" when one can): then it is never a pass
 
 
 def load(item: TraceInput) -> LoadedTrace:
     """Read a trace's calls (apitrace dump and pickle) and run them through the state machine. TraceInputError
     (or the DumpFormatError, TraceTooLarge of reading it) for a trace that cannot be judged: one apitrace reads
-    no call in, one beyond the state machine's limits, one whose modelled calls do not all parse, and one that
-    gives litmus nothing to judge (no draw, or no draw whose colours it can predict: never a pass)."""
+    no call in, one beyond the state machine's limits, one whose modelled calls do not all parse. One that gives
+    litmus nothing to judge (no draw, or no draw whose colours it can predict) is read, with ``nothing`` saying
+    why: it is judged and never a pass."""
     stream = dump.whole(item.trace)
     if not stream.calls:
         raise TraceInputError("apitrace reads no call in it (an empty or truncated trace)")
@@ -270,10 +276,8 @@ def load(item: TraceInput) -> LoadedTrace:
         more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
         raise TraceInputError(f"a call litmus models has arguments it cannot read: {problems[0]}{more}")
     per_frame, execution = frame_draws(found)
-    nothing = nothing_to_judge(per_frame, len(stream.calls), whole_frame)
-    if nothing:
-        raise TraceInputError(nothing)
-    return LoadedTrace(item, per_frame, execution, whole_frame)
+    return LoadedTrace(item, per_frame, execution, whole_frame,
+                       nothing_to_judge(per_frame, len(stream.calls), whole_frame))
 
 
 def nothing_to_judge(per_frame: Sequence[FrameDraws], calls: int, whole_frame: bool) -> str:
@@ -309,11 +313,12 @@ def error_lines(path: Path, exc: BaseException) -> str:
 
 def check_traces(paths: Sequence[Path], backend: str, report_dir: Path, *, judge_frames: bool = True,
                  expectations: Expectations = NO_EXPECTATIONS, command: str = "", out: TextIO | None = None,
-                 err: TextIO | None = None, trace_timeout: float = TIMEOUT_S) -> int:
-    """``litmus trace``: exit 0 when no case is a new failure (known deviations allowed), 1 when one is, 2 for
-    bad input, named in one line on ``err``: a missing file, one that is neither a trace nor a C program, a
-    program that does not build, crashes, fails or runs past ``trace_timeout`` seconds, a trace apitrace cannot
-    read, one too large or with nothing to judge (``load``).
+                 err: TextIO | None = None, trace_timeout: float = TIMEOUT_S, min_judged: float = 0.0) -> int:
+    """``litmus trace``: exit 0 when no case is a new failure (known deviations allowed), every trace has a lit
+    draw judged and the traces' lit draws judged are at least ``min_judged`` of all (a fraction); 1 otherwise;
+    2 for bad input, named in one line on ``err``: a missing file, one that is neither a trace nor a C program,
+    a program that does not build, crashes, fails or runs past ``trace_timeout`` seconds, a trace apitrace
+    cannot read, one too large (``load``).
 
     Every input is built, traced and read before the report directory is touched, so bad input leaves an
     earlier report there as it was: programs are built and traced in a temporary folder and moved to
@@ -333,6 +338,8 @@ def check_traces(paths: Sequence[Path], backend: str, report_dir: Path, *, judge
                 print(error_lines(path, exc), file=err)
                 return 2
         for item in loaded:
+            if item.nothing:
+                print(f"litmus trace: {item.item.source or item.item.trace}: {item.nothing}", file=err)
             if item.whole_frame:
                 print(f"litmus trace: {item.item.source or item.item.trace}: no frame: {NO_FRAME_END}, so its "
                       "draws are judged as one frame and no pixel is", file=err)
@@ -341,7 +348,7 @@ def check_traces(paths: Sequence[Path], backend: str, report_dir: Path, *, judge
         for entry in loaded:
             if entry.item.source is not None:  # the build and its trace, kept in the report
                 entry.item = _moved(entry.item, Path(tmp) / entry.item.name, report_dir / "build" / entry.item.name)
-        return _judge(loaded, paths, backend, report_dir, judge_frames, expectations, command, out, err)
+        return _judge(loaded, paths, backend, report_dir, judge_frames, expectations, command, out, err, min_judged)
 
 
 def _moved(item: TraceInput, built: Path, dest: Path) -> TraceInput:
@@ -353,7 +360,7 @@ def _moved(item: TraceInput, built: Path, dest: Path) -> TraceInput:
 
 
 def _judge(loaded: Sequence[LoadedTrace], paths: Sequence[Path], backend: str, report_dir: Path, judge_frames: bool,
-           expectations: Expectations, command: str, out: TextIO, err: TextIO) -> int:
+           expectations: Expectations, command: str, out: TextIO, err: TextIO, min_judged: float = 0.0) -> int:
     """Write the run's record, judge every trace on the backend and write the report; the exit status."""
     from conformance.report import write_report
     from conformance.versions import package_version
@@ -377,5 +384,18 @@ def _judge(loaded: Sequence[LoadedTrace], paths: Sequence[Path], backend: str, r
     wall = time.time() - started
     (report_dir / "run.json").write_text(json.dumps({**meta, "wall_s": wall, "finished": time.time()}, indent=1))
     line = write_report(report_dir, wall_s=wall)
-    print(f"litmus trace: {len(loaded)} trace(s), {line}  report: {report_dir / 'index.html'}", file=out)
-    return 1 if run.worst >= Status.FAIL else 0
+    total = combined(coverage(entry.per_frame) for entry in loaded)
+    print(f"litmus trace: {len(loaded)} trace(s), {total.line()}; {line}  report: {report_dir / 'index.html'}",
+          file=out)
+    short = _short_of(total, min_judged)
+    if short:
+        print(f"litmus trace: {short}", file=err)
+    return 1 if run.worst >= Status.FAIL or short else 0
+
+
+def _short_of(total: Coverage, min_judged: float) -> str:
+    """Why the traces' coverage fails ``--min-judged`` ("" when it does not, or none is asked)."""
+    if min_judged <= 0.0 or total.fraction >= min_judged:
+        return ""
+    return (f"{total.judged} of {total.lit} lit draws judged ({100 * total.fraction:.1f}%), below --min-judged "
+            f"{min_judged:g}")

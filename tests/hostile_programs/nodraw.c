@@ -1,5 +1,5 @@
 /* nodraw: two frames that are cleared and shown, with no draw in either: nothing to judge, which litmus trace
- * must refuse (exit 2) rather than pass. */
+ * must never call a pass (exit 1, said in one line). */
 #include <GL/freeglut.h>
 
 int main(int argc, char **argv)
