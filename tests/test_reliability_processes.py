@@ -34,7 +34,15 @@ def start_run(report: Path, backend: str, features: str, *extra: str, slow_s: fl
            "LITMUS_TEST_HANG_AFTER": str(hang_after)}
     return subprocess.Popen([sys.executable, "-m", "conformance.commands", "run", "--backend", backend, "--features",
                              features, "--profile", "dev", "--report", str(report), *extra], cwd=ROOT, stdout=log,
-                            stderr=subprocess.STDOUT, env=env)
+                            stderr=subprocess.STDOUT, env=env, preexec_fn=signals_as_from_a_terminal)
+
+
+def signals_as_from_a_terminal() -> None:
+    """SIGINT, SIGTERM and SIGHUP at their defaults in the run, as a shell at a terminal starts a command: a CI
+    runner started in the background (``cmd &`` in a script) ignores SIGINT, and a child inherits that; a run
+    leaves an ignored signal ignored on purpose (``nohup``), which is not what these tests signal."""
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, signal.SIG_DFL)
 
 
 def hang_mark(report: Path) -> Path:
