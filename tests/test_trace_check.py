@@ -309,3 +309,15 @@ def test_a_segments_mismatches_are_numbered_in_the_draw(tmp_path):
     assert sorted(m["vertex"] for m in seg["mismatches"]) == [0, 1, 2]  # vertex 2 is the second segment's first
     diffuse = np.array([m["expected"][:3] for m in sorted(seg["mismatches"], key=lambda m: m["vertex"])])
     assert diffuse[2, 1] < diffuse[0, 1]  # the red diffuse set between the vertices lights vertex 2 only
+
+
+def test_why_not_judged_says_each_cause_once_with_how_many_calls_more() -> None:
+    from conformance.trace.draws import cause_of, folded
+
+    reasons = "; ".join([*(f"glColor3ubv at call {k}: litmus does not model it" for k in (5, 9, 12)),
+                         "GL_FOG enabled at call 3: litmus does not model it"])
+    assert folded(reasons) == ("glColor3ubv at call 5: litmus does not model it (and 2 more calls like it); "
+                               "GL_FOG enabled at call 3: litmus does not model it")
+    assert folded("no complete primitive (2.6.1: an incomplete one is ignored)") == \
+        "no complete primitive (2.6.1: an incomplete one is ignored)"
+    assert cause_of("glFoo (call 7) is unreadable") == "glFoo is unreadable"

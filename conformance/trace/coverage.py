@@ -7,21 +7,14 @@ A trace in which no lit draw is judged is never a pass (``litmus trace`` exits 1
 
 from __future__ import annotations
 
-import re
 from collections import Counter
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from conformance.trace.draws import FrameDraws, not_judged
+from conformance.trace.draws import FrameDraws, cause_of, not_judged
 
-_CALL_NUMBER = re.compile(r" ?\((?:at )?call \d+\)| at call \d+")
 MAX_CAUSES_SAID = 3  # causes named in the summary line; the trace's page lists them all
-
-
-def cause_of(reason: str) -> str:
-    """One reason a draw is not judged, without the call it cites: the same cause for every call of a kind."""
-    return _CALL_NUMBER.sub("", reason).strip()
 
 
 @dataclass(frozen=True)

@@ -74,6 +74,27 @@ def renumbered(text: str, frame: TraceFrame) -> str:
                          else m.group(0), text)
 
 
+_CITED_CALL = re.compile(r" ?\((?:at )?call \d+\)| at call \d+")
+
+
+def cause_of(reason: str) -> str:
+    """One reason a draw is not judged, without the call it cites: the same cause for every call of a kind."""
+    return _CITED_CALL.sub("", reason).strip()
+
+
+def folded(reasons: str) -> str:
+    """A draw's reasons ("; "-joined), one per cause: the first call of each cause as it is, then how many more
+    calls of the same cause there were (a program that calls glColor3ubv before every draw: one line, not 120)."""
+    first: dict[str, str] = {}
+    count: dict[str, int] = {}
+    for reason in (r for r in reasons.split("; ") if r):
+        cause = cause_of(reason)
+        first.setdefault(cause, reason)
+        count[cause] = count.get(cause, 0) + 1
+    return "; ".join(first[c] + (f" (and {count[c] - 1} more call{'s' if count[c] > 2 else ''} like it)"
+                                 if count[c] > 1 else "") for c in first)
+
+
 def begin_of(draw: Draw, frame: TraceFrame) -> int | None:
     """The index of the glBegin a top-level glEnd draw began at (None for other draws)."""
     calls = frame.calls.calls
@@ -102,7 +123,7 @@ def summary(draw: Draw, frame: TraceFrame) -> dict[str, Any]:
             "begin_call_number": None if begin is None else frame.call_numbers[begin], "path": list(draw.path),
             "command": command, "primitive": draw.primitive, "vertices": len(draw.scene.vertices),
             "judged_vertices": draw.judged, "segments": len(draw.segments), "lit": draw.scene.lighting,
-            "not_judged": renumbered(not_judged(draw), frame),
+            "not_judged": folded(renumbered(not_judged(draw), frame)),
             "pixel_not_judged": renumbered(draw.pixel_not_judged, frame), "provenance": provenance(draw, frame)}
 
 
