@@ -422,3 +422,15 @@ def test_the_state_machine_finds_movelights_lit_sphere_and_its_moving_light(trac
             assert light.enabled and len(d.scene.lights) == 1
             eye = np.array(light.modelview).reshape(4, 4).T @ np.array(light.position)
             assert np.allclose(eye, (1.5 * math.sin(angle), 0.0, -5.0 + 1.5 * math.cos(angle), 1.0), atol=1e-6)
+
+
+def test_a_classic_program_with_glu_and_m_pi_builds(tmp_path):
+    # .ci/setup installs libglu1-mesa-dev, so GLU is linked; M_PI is in the C dialect classic programs assume
+    source = tmp_path / "classic.c"
+    source.write_text("#include <GL/freeglut.h>\n#include <GL/glu.h>\n#include <math.h>\n"
+                      "int main(int argc, char **argv) {\n  glutInit(&argc, argv);\n"
+                      "  gluPerspective(45.0, 1.0, 0.1, 10.0);\n"
+                      "  return M_PI > 3.0 ? 0 : 1;\n}\n")
+    assert programs.glu_installed()
+    assert "-lGLU" in programs.build_command(source, tmp_path / "classic")
+    assert programs.build(source, tmp_path).is_file()

@@ -244,7 +244,10 @@ def test_a_program_that_does_not_build_is_exit_2(tmp_path, capsys):
     source.write_text("int main(void) { return undeclared; }\n")
     assert main(["trace", str(source), "--report", str(tmp_path / "r")]) == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"litmus trace: {source}: building broken.c: exit status 1") and "undeclared" in err
+    first, by_hand = err.strip().splitlines()
+    assert first.startswith(f"litmus trace: {source}: building broken.c: exit status 1: ") and "undeclared" in first
+    assert by_hand.strip().startswith("by hand: gcc -std=gnu99") and by_hand.endswith(
+        "&& apitrace trace --api gl -o broken.trace ./broken")
     assert "Traceback" not in err
 
 

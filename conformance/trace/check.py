@@ -298,7 +298,7 @@ def nothing_to_judge(per_frame: Sequence[FrameDraws], calls: int, whole_frame: b
 
 NO_FRAME_END = "the trace has no frame end (glXSwapBuffers)"
 MESSAGE_CHARS = 400  # the most of an error's first line said; a tool's output below it: TAIL_LINES of TAIL_CHARS
-TAIL_LINES, TAIL_CHARS = 25, 200
+TAIL_LINES, TAIL_CHARS = 25, 400
 
 
 def error_lines(path: Path, exc: BaseException) -> str:

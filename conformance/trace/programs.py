@@ -21,6 +21,10 @@ PACKAGES = {"gcc": "gcc", "apitrace": "apitrace apitrace-tracers", "glretrace": 
             "xauth": "xauth"}
 XVFB = ("xvfb-run", "-a", "-s", "-screen 0 640x480x24")
 LINK = ("-lglut", "-lGL", "-lm")
+GLU = "-lGLU"  # linked where libGLU is installed (libglu1-mesa-dev): most classic programs call gluPerspective
+# the C dialect classic programs are written in: C99 with the POSIX and BSD names glibc hides under -std=c99
+# (M_PI in math.h)
+DIALECT = ("-std=gnu99",)
 TIMEOUT_S = 120.0  # seconds any one tool may run (gcc, apitrace dump / pickle / replay, a traced program)
 TOOL_MEMORY = 4 << 30  # bytes of address space apitrace dump / pickle may take (a corrupted trace can ask for more)
 STOP_GRACE_S = 5.0  # seconds a stopped process group has to end on SIGTERM before SIGKILL
@@ -168,20 +172,47 @@ def under_xvfb(cmd: Sequence[str], what: str, *, cwd: Path | None = None,
     raise AssertionError("unreachable")
 
 
+def glu_installed() -> bool:
+    """Whether gcc finds libGLU to link against (it names the library's path; a bare name means it did not)."""
+    try:
+        found = subprocess.run(["gcc", "-print-file-name=libGLU.so"], capture_output=True, text=True, timeout=30)
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+    return os.path.isabs(found.stdout.strip())
+
+
+def build_command(source: Path, exe: Path) -> list[str]:
+    """The gcc command line that builds one program against freeglut, libGL and (where installed) libGLU."""
+    link = [*LINK, GLU] if glu_installed() else list(LINK)
+    return ["gcc", *DIALECT, "-O1", "-Wall", "-Wextra", "-o", str(exe), str(source), *link]
+
+
 def build(source: Path, out_dir: Path) -> Path:
-    """Compile one C program with gcc against freeglut and libGL; the executable's path."""
+    """Compile one C program with gcc (``build_command``); the executable's path. A failed build is a
+    TraceToolError whose first line says what failed with gcc's first error, and whose second gives the commands
+    that build and trace the program by hand."""
     require("gcc")
     source = Path(source).resolve()
     out_dir.mkdir(parents=True, exist_ok=True)
     exe = out_dir.resolve() / source.stem
+    cmd = build_command(source, exe)
     try:
-        run_tool(["gcc", "-std=c99", "-O1", "-Wall", "-Wextra", "-o", str(exe), str(source), *LINK],
-                 f"building {source.name}")
-    except TraceToolError as exc:
-        if "GL/freeglut.h" in str(exc) or "cannot find -lglut" in str(exc):
-            raise TraceToolError(f"{exc}\n(freeglut missing: install libglut-dev)") from exc
-        raise
+        run_tool(cmd, f"building {source.name}")
+    except ToolFailed as exc:
+        hint = " (freeglut missing: install libglut-dev)" if "GL/freeglut.h" in exc.output or \
+            "cannot find -lglut" in exc.output else ""
+        by_hand = " ".join(build_command(source, Path(source.stem)))
+        raise TraceToolError(f"building {source.name}: exit status {exc.returncode}: {_first_error(exc.output)}{hint}"
+                             f"\nby hand: {by_hand} && apitrace trace --api gl -o {source.stem}.trace ./{source.stem}"
+                             ) from None
     return exe
+
+
+def _first_error(output: str) -> str:
+    """gcc's first error line (else its first line), cut short."""
+    lines = [ln.strip() for ln in output.splitlines() if ln.strip()]
+    chosen = next((ln for ln in lines if "error" in ln), lines[0] if lines else "no output")
+    return chosen[:300]
 
 
 def _signal_name(number: int) -> str:
