@@ -25,6 +25,7 @@ import tempfile
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from functools import cached_property
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any, TextIO
@@ -201,7 +202,8 @@ class TraceRun:
         of it is judged (conformance.trace.coverage)."""
         item, per_frame, execution = loaded.item, loaded.per_frame, loaded.execution
         images, why_none = ({}, NO_FRAME_END) if loaded.whole_frame else self.snapshots(item)
-        self.session.recorder.write(self.trace_record(item, per_frame, execution, images, why_none))
+        self.session.recorder.write(self.trace_record(item, per_frame, execution, images, why_none,
+                                                      loaded.coverage))
         verdicts = []
         for fd in per_frame:
             verdicts += [self.record_draw(item.name, fd, draw) for draw in fd.draws]
@@ -210,7 +212,7 @@ class TraceRun:
                 reason = why_none or ("" if png is not None else "glretrace gave no snapshot of this frame")
                 verdicts.append(self.record_frame(item.name, fd, png, reason))
         worst = worst_of(verdicts)
-        if coverage(per_frame).judged == 0:  # nothing judged is never a pass
+        if loaded.coverage.judged == 0:  # nothing judged is never a pass
             worst = worst_of([worst, Status.FAIL])
         failed = worst >= Status.FAIL
         self.session.recorder.write({"type": "test", "nodeid": f"trace {item.name}", "feature": FEATURE,
@@ -218,7 +220,7 @@ class TraceRun:
         return worst
 
     def trace_record(self, item: TraceInput, per_frame: list[FrameDraws], execution: Any, images: dict[int, Path],
-                     why_none: str) -> dict[str, Any]:
+                     why_none: str, judged: Coverage) -> dict[str, Any]:
         """The trace as its page lists it: frames with their draws (and why a draw is not judged), the calls litmus
         does not model, the GL errors the spec requires of the program."""
         root = self.report_dir.resolve()
@@ -239,7 +241,7 @@ class TraceRun:
                 "source": str(item.source) if item.source else None, "calls": len(last.calls) if last else 0,
                 "frames": out_frames, "unmodelled": unmodelled_counts(execution), "gl_errors": errors,
                 "pixel_source": PIXEL_SOURCE, "frames_judged": self.judge_frames,
-                "backend": self.session.backend_name, "coverage": coverage(per_frame).to_json()}
+                "backend": self.session.backend_name, "coverage": judged.to_json()}
 
 
 @dataclass
@@ -252,6 +254,12 @@ class LoadedTrace:
     execution: Execution | None
     whole_frame: bool
     nothing: str = ""  # why no draw of it can be judged ("" when one can): then it is never a pass
+
+    @cached_property
+    def coverage(self) -> Coverage:
+        """Its lit draws, how many are judged, why the rest are not (computed once, for the verdict, the trace's
+        record and the run's summary line)."""
+        return coverage(self.per_frame)
 
 
 def load(item: TraceInput) -> LoadedTrace:
@@ -384,7 +392,7 @@ def _judge(loaded: Sequence[LoadedTrace], paths: Sequence[Path], backend: str, r
     wall = time.time() - started
     (report_dir / "run.json").write_text(json.dumps({**meta, "wall_s": wall, "finished": time.time()}, indent=1))
     line = write_report(report_dir, wall_s=wall)
-    total = combined(coverage(entry.per_frame) for entry in loaded)
+    total = combined(entry.coverage for entry in loaded)
     print(f"litmus trace: {len(loaded)} trace(s), {total.line()}; {line}  report: {report_dir / 'index.html'}",
           file=out)
     short = _short_of(total, min_judged)
